@@ -1,0 +1,1 @@
+"""paminsa-pin: Pinocchio-based rigid-body dynamics of the PAMINSA parallel manipulator."""

@@ -1,0 +1,46 @@
+"""Input checking shared by the public functions: one sample (4,) or a batch (N, 4)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def as_batch(value, name: str = "pose", width: int = 4) -> tuple[np.ndarray, bool]:
+    """Return ``(array of shape (N, width), was_single)``; raise ``ValueError`` on bad input.
+
+    A single sample of shape ``(width,)`` becomes ``(1, width)``; NaN/inf and wrong shapes are
+    refused with a message naming the quantity.
+    """
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be numeric, got {value!r}") from exc
+    single = arr.ndim == 1
+    if single:
+        arr = arr[None, :]
+    if arr.ndim != 2 or arr.shape[1] != width:
+        raise ValueError(f"{name} must have shape ({width},) or (N, {width}), got {np.shape(value)}")
+    if arr.shape[0] == 0:
+        raise ValueError(f"{name} is an empty batch")
+    bad = ~np.isfinite(arr)
+    if bad.any():
+        i, j = np.argwhere(bad)[0]
+        where = f"sample {i}, component {j}" if not single else f"component {j}"
+        raise ValueError(f"{name} must be finite: {where} is {arr[i, j]}")
+    return np.ascontiguousarray(arr), single
+
+
+def like_input(result: np.ndarray, single: bool) -> np.ndarray:
+    """Undo :func:`as_batch`'s leading axis for a single sample."""
+    return result[0] if single else result
+
+
+def broadcast_rates(rate, n: int, name: str, single: bool) -> np.ndarray:
+    """Rates (pose_dot, pose_ddot): 0/None means zeros; otherwise the same shape as the pose."""
+    if rate is None or (np.isscalar(rate) and rate == 0):
+        return np.zeros((n, 4))
+    arr, s = as_batch(rate, name)
+    if s != single or arr.shape[0] != n:
+        raise ValueError(f"{name} must have the shape of the pose ({'(4,)' if single else f'({n}, 4)'}), "
+                         f"got {np.shape(rate)}")
+    return arr

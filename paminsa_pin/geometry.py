@@ -1,0 +1,269 @@
+"""Closed-form geometry of the PAMINSA (specification §1, §3, §4), vectorized over batches.
+
+Pure numpy, no Pinocchio: the paper's analytic model builds on this module too. Poses are
+``p = (x, y, θ, z)`` (m, m, rad, m) of the platform centre in the world frame (z up, z = 0 at
+the guides of joints 8); actuated coordinates ``q_a = (θ1, θ2, θ3, Z)`` (rad, rad, rad, m).
+In a leg plane, ``(r, h)`` are the radial coordinate along ``u_k`` from the actuator axis and
+the world height.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._arrays import as_batch, like_input
+from .exceptions import SingularityError, WorkspaceError
+from .parameters import PaminsaParameters
+
+BETA_OFF = np.array([np.pi / 6, 5 * np.pi / 6, 3 * np.pi / 2])  # β_k = θ_k + β_off,k
+GAMMA = np.array([7 * np.pi / 6, -np.pi / 6, np.pi / 2])  # platform attachment angles γ_k
+MIN_AXIS_DISTANCE = 1e-6  # m: below this X1, θ_k is undefined (P5 on the actuator axis)
+
+
+def wrap(angle):
+    """Wrap angles to (−π, π], rad."""
+    return np.pi - np.mod(np.pi - angle, 2 * np.pi)
+
+
+def axis_points(params: PaminsaParameters) -> np.ndarray:
+    """Horizontal positions e_k of the three actuator axes, (3, 2) m (specification §1)."""
+    rb = params.R_b
+    return np.array([[-np.sqrt(3) / 2 * rb, -rb / 2], [np.sqrt(3) / 2 * rb, -rb / 2], [0.0, rb]])
+
+
+@dataclass(frozen=True)
+class LegGeometry:
+    """In-plane geometry of the three legs for N poses; every array has shape (N, 3).
+
+    Attributes: ``beta`` (rad) direction of u_k; ``theta`` (rad) actuator angles θ_k;
+    ``X1`` (m) radial coordinate of P5; ``X4`` (m) of P8; ``z5`` (m) height of P5;
+    ``r9``, ``h9`` (m) point 9 in the leg plane; ``phi`` (rad) angle of 8→9 (and 7→4);
+    ``psi`` (rad) angle of 9→5 (and 8→7), both counter-clockwise from u_k in (r, h).
+    """
+
+    beta: np.ndarray
+    theta: np.ndarray
+    X1: np.ndarray
+    X4: np.ndarray
+    z5: np.ndarray
+    r9: np.ndarray
+    h9: np.ndarray
+    phi: np.ndarray
+    psi: np.ndarray
+    Z: np.ndarray  # (N,) height of the M4 carriage, m
+
+
+def platform_points(params: PaminsaParameters, poses: np.ndarray) -> np.ndarray:
+    """Points P5_k above the platform attachments, (N, 3, 3) m (specification §1)."""
+    x, y, th, z = poses.T
+    ang = th[:, None] + GAMMA[None, :]
+    p5 = np.empty((poses.shape[0], 3, 3))
+    p5[..., 0] = x[:, None] + params.R_pl * np.cos(ang)
+    p5[..., 1] = y[:, None] + params.R_pl * np.sin(ang)
+    p5[..., 2] = (z + params.l_B5)[:, None]
+    return p5
+
+
+def point9(params: PaminsaParameters, X1, X4, z5):
+    """Point 9 in the leg plane (lower intersection of the two circles, specification §3).
+
+    Returns ``(r9, h9, rho)``; ``rho = |P8P5|`` must lie in ``params.rho_range``.
+    """
+    dr, dh = X1 - X4, z5
+    rho = np.hypot(dr, dh)
+    a = (params.l_B8**2 - params.l_B4**2 + rho**2) / (2 * rho)
+    t = np.sqrt(np.maximum(params.l_B8**2 - a**2, 0.0))
+    r9 = X4 + (a * dr + t * dh) / rho
+    h9 = (a * dh - t * dr) / rho
+    return r9, h9, rho
+
+
+def _check_workspace(params: PaminsaParameters, rho: np.ndarray, single: bool) -> None:
+    lo, hi = params.rho_range
+    # a relative margin keeps t = sqrt(l_B8² − a²) away from the flat (singular) pantograph
+    bad = (rho < lo * (1 + 1e-9)) | (rho > hi * (1 - 1e-9))
+    if bad.any():
+        i, leg = np.argwhere(bad)[0]
+        r = rho[i, leg]
+        how = f"over-stretched by {r - hi:.6g} m" if r >= hi * (1 - 1e-9) else f"folded by {lo - r:.6g} m"
+        where = "" if single else f" (sample {i})"
+        raise WorkspaceError(
+            f"pose outside the workspace{where}: leg {leg + 1} cannot assemble, "
+            f"|P8P5| = {r:.6g} m is outside the admissible interval [{lo:.6g}, {hi:.6g}] m ({how})",
+            leg=int(leg) + 1,
+            index=int(i),
+        )
+
+
+def leg_geometry(params: PaminsaParameters, poses: np.ndarray, *, single: bool = False) -> LegGeometry:
+    """In-plane geometry of every leg (specification §4) for poses of shape (N, 4).
+
+    Raises :class:`WorkspaceError` where a pantograph cannot assemble and
+    :class:`SingularityError` where a point P5 is on its actuator axis.
+    """
+    e = axis_points(params)
+    p5 = platform_points(params, poses)
+    d = p5[..., :2] - e[None]
+    X1 = np.hypot(d[..., 0], d[..., 1])
+    if (X1 < MIN_AXIS_DISTANCE).any():
+        i, leg = np.argwhere(X1 < MIN_AXIS_DISTANCE)[0]
+        where = "" if single else f" (sample {i})"
+        raise SingularityError(
+            f"singular pose{where}: P5 of leg {leg + 1} is {X1[i, leg]:.3g} m from the actuator "
+            f"axis, θ{leg + 1} is undefined (condition number inf)",
+            index=int(i),
+        )
+    beta = np.arctan2(d[..., 1], d[..., 0])
+    theta = wrap(beta - BETA_OFF[None, :])
+    X4 = -X1 / (params.k - 1)
+    z5 = p5[..., 2]
+    r9, h9, rho = point9(params, X1, X4, z5)
+    _check_workspace(params, rho, single)
+    phi = np.arctan2(h9, r9 - X4)
+    psi = np.arctan2(z5 - h9, X1 - r9)
+    Z = (poses[:, 3] + params.l_B5) / params.k + params.l_B2
+    return LegGeometry(beta, theta, X1, X4, z5, r9, h9, phi, psi, Z)
+
+
+def inverse_geometry(params: PaminsaParameters, pose) -> np.ndarray:
+    """Inverse geometric model (specification §4): pose (x, y, θ, z) → q_a = (θ1, θ2, θ3, Z).
+
+    Parameters
+    ----------
+    pose : array_like, shape (4,) or (N, 4)
+        Platform pose, (m, m, rad, m).
+
+    Returns
+    -------
+    numpy.ndarray, shape (4,) or (N, 4)
+        Actuated coordinates (rad, rad, rad, m).
+    """
+    poses, single = as_batch(pose, "pose")
+    g = leg_geometry(params, poses, single=single)
+    return like_input(np.column_stack([g.theta, g.Z]), single)
+
+
+def actuation_jacobian(params: PaminsaParameters, poses: np.ndarray) -> np.ndarray:
+    """Closed-form kinematic Jacobian J_a = ∂q_a/∂p, shape (N, 4, 4).
+
+    Rows (θ1, θ2, θ3, Z), columns (x, y, θ, z); units rad/m, rad/rad, m/m. Valid away from
+    X1 = 0; its horizontal 3×3 block is singular at the type-II singularity.
+    """
+    e = axis_points(params)
+    p5 = platform_points(params, poses)
+    d = p5[..., :2] - e[None]
+    X1sq = d[..., 0] ** 2 + d[..., 1] ** 2
+    ang = poses[:, 2][:, None] + GAMMA[None, :]
+    dp5_dth = params.R_pl * np.stack([-np.sin(ang), np.cos(ang)], axis=-1)  # (N, 3, 2)
+    nperp = np.stack([-d[..., 1], d[..., 0]], axis=-1) / X1sq[..., None]  # ∇_xy atan2
+    J = np.zeros((poses.shape[0], 4, 4))
+    J[:, :3, 0] = nperp[..., 0]
+    J[:, :3, 1] = nperp[..., 1]
+    J[:, :3, 2] = np.einsum("nki,nki->nk", nperp, dp5_dth)
+    J[:, 3, 3] = 1.0 / params.k
+    return J
+
+
+def direct_geometry(params: PaminsaParameters, q_a) -> np.ndarray:
+    """Closed-form direct geometric model (specification §4): both assembly modes.
+
+    Parameters
+    ----------
+    q_a : array_like, shape (4,) or (N, 4)
+        Actuated coordinates (θ1, θ2, θ3, Z), (rad, rad, rad, m).
+
+    Returns
+    -------
+    numpy.ndarray, shape (2, 4) or (N, 2, 4)
+        The two poses (x, y, θ, z) solving the horizontal closures; a mode in which some P5
+        would lie behind its actuator axis is NaN-free but flagged by :func:`valid_modes`.
+
+    Raises
+    ------
+    WorkspaceError
+        Where the closures have no real solution (the legs' lines do not meet the platform).
+    """
+    qa, single = as_batch(q_a, "q_a")
+    e = axis_points(params)
+    beta = qa[:, :3] + BETA_OFF[None]
+    sb, cb = np.sin(beta), np.cos(beta)
+    bg = beta - GAMMA[None]
+    # rows: [sin β, −cos β, R sin(β−γ), −R cos(β−γ)] · (x, y, cos θ, sin θ) = e1 sin β − e2 cos β
+    A = np.stack([sb, -cb, params.R_pl * np.sin(bg), -params.R_pl * np.cos(bg)], axis=-1)  # (N,3,4)
+    b = e[None, :, 0] * sb - e[None, :, 1] * cb
+    w0 = np.einsum("nki,nk->ni", A, np.linalg.solve(A @ A.transpose(0, 2, 1), b[..., None])[..., 0])
+    # null vector of each 3×4 block: signed 3×3 minors
+    null = np.stack(
+        [(-1) ** j * np.linalg.det(np.delete(A, j, axis=2)) for j in range(4)], axis=-1
+    )
+    c0, s0, nc, ns = w0[:, 2], w0[:, 3], null[:, 2], null[:, 3]
+    qa2 = nc**2 + ns**2
+    qb = 2 * (c0 * nc + s0 * ns)
+    qc = c0**2 + s0**2 - 1
+    disc = qb**2 - 4 * qa2 * qc
+    if (disc < 0).any() or (qa2 == 0).any():
+        i = int(np.argmax((disc < 0) | (qa2 == 0)))
+        where = "" if single else f" (sample {i})"
+        raise WorkspaceError(
+            f"no assembly{where}: the actuated coordinates {qa[i].tolist()} leave no platform "
+            f"orientation closing the three legs (discriminant {disc[i]:.3g})",
+            index=i,
+        )
+    sq = np.sqrt(disc)
+    out = np.empty((qa.shape[0], 2, 4))
+    for m, sign in enumerate((-1.0, 1.0)):
+        t = (-qb + sign * sq) / (2 * qa2)
+        w = w0 + t[:, None] * null
+        out[:, m, 0], out[:, m, 1] = w[:, 0], w[:, 1]
+        out[:, m, 2] = np.arctan2(w[:, 3], w[:, 2])
+    out[:, :, 3] = (params.k * (qa[:, 3] - params.l_B2) - params.l_B5)[:, None]
+    return like_input(out, single)
+
+
+def valid_modes(params: PaminsaParameters, q_a: np.ndarray, modes: np.ndarray) -> np.ndarray:
+    """Which modes of :func:`direct_geometry` put every P5 in front of its axis (along +u_k)."""
+    e = axis_points(params)
+    beta = q_a[:, :3] + BETA_OFF[None]
+    u = np.stack([np.cos(beta), np.sin(beta)], axis=-1)  # (N,3,2)
+    ok = np.empty(modes.shape[:2], dtype=bool)
+    for m in range(modes.shape[1]):
+        d = platform_points(params, modes[:, m])[..., :2] - e[None]
+        ok[:, m] = (np.einsum("nki,nki->nk", d, u) > 0).all(axis=1)
+    return ok
+
+
+def actuation_rates(params: PaminsaParameters, poses: np.ndarray, pose_dot: np.ndarray, pose_ddot: np.ndarray):
+    """Closed-form actuated rates from platform rates, all arrays (N, 4).
+
+    Returns ``(q_a, q_a_dot, q_a_ddot)`` = (θ_k, Z), their first and second time derivatives
+    (rad, rad/s, rad/s²; m, m/s, m/s²): q̇_a = J_a ṗ and q̈_a = J_a p̈ + J̇_a ṗ, written out
+    from θ_k = atan2(d_y, d_x) − β_off,k with d = P5_k,xy − e_k.
+    """
+    g = leg_geometry(params, poses)
+    e = axis_points(params)
+    d = platform_points(params, poses)[..., :2] - e[None]
+    ang = poses[:, 2][:, None] + GAMMA[None, :]
+    c, s = np.cos(ang), np.sin(ang)
+    thd, thdd = pose_dot[:, 2][:, None], pose_ddot[:, 2][:, None]
+    R = params.R_pl
+    dd = np.stack([pose_dot[:, 0][:, None] - R * s * thd, pose_dot[:, 1][:, None] + R * c * thd], -1)
+    ddd = np.stack(
+        [
+            pose_ddot[:, 0][:, None] - R * s * thdd - R * c * thd**2,
+            pose_ddot[:, 1][:, None] + R * c * thdd - R * s * thd**2,
+        ],
+        -1,
+    )
+    r2 = d[..., 0] ** 2 + d[..., 1] ** 2
+    cross = d[..., 0] * dd[..., 1] - d[..., 1] * dd[..., 0]
+    theta_dot = cross / r2
+    theta_ddot = (d[..., 0] * ddd[..., 1] - d[..., 1] * ddd[..., 0]) / r2 - 2 * np.einsum(
+        "nki,nki->nk", d, dd
+    ) * cross / r2**2
+    k = params.k
+    q_a = np.column_stack([g.theta, g.Z])
+    q_a_dot = np.column_stack([theta_dot, pose_dot[:, 3] / k])
+    q_a_ddot = np.column_stack([theta_ddot, pose_ddot[:, 3] / k])
+    return q_a, q_a_dot, q_a_ddot
