@@ -188,11 +188,12 @@
     <!-- closure at joint 4: point of B3 (its end) ≡ point of B4 at l_B4/k from 9 -->
     <xacro:point_link name="closedloop${cl}_A" parent="leg${k}_B3" xyz="${l_B3} 0 0" mass="0"/>
     <xacro:point_link name="closedloop${cl}_B" parent="leg${k}_B4" xyz="${l_B4/k_mag} 0 0" mass="0"/>
-    <!-- closure at joint 3: hinge about n_k = (0, -1, 0), two points on its axis -->
-    <xacro:point_link name="closedloop${cl+1}_A" parent="leg${k}_B3" xyz="${l_B3/k_mag} 0 0" mass="0"/>
-    <xacro:point_link name="closedloop${cl+1}_B" parent="leg${k}_B2" xyz="0 0 ${-l_B2}" mass="0"/>
-    <xacro:point_link name="closedloop${cl+2}_A" parent="leg${k}_B3" xyz="${l_B3/k_mag} ${-hinge} 0" mass="0"/>
-    <xacro:point_link name="closedloop${cl+2}_B" parent="leg${k}_B2" xyz="0 ${-hinge} ${-l_B2}" mass="0"/>
+    <!-- closure at joint 3: hinge about n_k = (0, -1, 0), two points on its axis; A on B2, so
+         the rows are (r, −n_k, h) of the leg plane -->
+    <xacro:point_link name="closedloop${cl+1}_A" parent="leg${k}_B2" xyz="0 0 ${-l_B2}" mass="0"/>
+    <xacro:point_link name="closedloop${cl+1}_B" parent="leg${k}_B3" xyz="${l_B3/k_mag} 0 0" mass="0"/>
+    <xacro:point_link name="closedloop${cl+2}_A" parent="leg${k}_B2" xyz="0 ${-hinge} ${-l_B2}" mass="0"/>
+    <xacro:point_link name="closedloop${cl+2}_B" parent="leg${k}_B3" xyz="${l_B3/k_mag} ${-hinge} 0" mass="0"/>
   </xacro:macro>
 
   <!-- counterweight of a leg (specification §6), a body of its own fixed to B3 or B8 -->

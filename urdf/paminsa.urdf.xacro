@@ -174,15 +174,27 @@
       <geometry><cylinder radius="${R_pl*1.15}" length="0.012"/></geometry>
       <material name="platform"><color rgba="0.85 0.1 0.45 1"/></material>
     </visual>
+    <!-- B5 of legs 2 and 3 (massless, rigidly vertical between P6_k and P5_k) -->
+    <visual>
+      <origin xyz="${R_pl*cos(gamma2)} ${R_pl*sin(gamma2)} ${l_B5/2}" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.008" length="${l_B5}"/></geometry>
+      <material name="b5"><color rgba="0.3 0.3 0.3 1"/></material>
+    </visual>
+    <visual>
+      <origin xyz="${R_pl*cos(gamma3)} ${R_pl*sin(gamma3)} ${l_B5/2}" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.008" length="${l_B5}"/></geometry>
+      <material name="b5"><color rgba="0.3 0.3 0.3 1"/></material>
+    </visual>
   </link>
 
   <!-- closures at P5 of legs 2 and 3: tip of B4 ≡ the platform point above P6_k -->
-  <xacro:point_link name="closedloop10_A" parent="leg2_B4" xyz="${l_B4} 0 0" mass="0"/>
-  <xacro:point_link name="closedloop10_B" parent="platform"
+  <!-- A on the platform, so the rows are (x, y, z) of the platform frame -->
+  <xacro:point_link name="closedloop10_A" parent="platform"
                     xyz="${R_pl*cos(gamma2)} ${R_pl*sin(gamma2)} ${l_B5}" mass="0"/>
-  <xacro:point_link name="closedloop11_A" parent="leg3_B4" xyz="${l_B4} 0 0" mass="0"/>
-  <xacro:point_link name="closedloop11_B" parent="platform"
+  <xacro:point_link name="closedloop10_B" parent="leg2_B4" xyz="${l_B4} 0 0" mass="0"/>
+  <xacro:point_link name="closedloop11_A" parent="platform"
                     xyz="${R_pl*cos(gamma3)} ${R_pl*sin(gamma3)} ${l_B5}" mass="0"/>
+  <xacro:point_link name="closedloop11_B" parent="leg3_B4" xyz="${l_B4} 0 0" mass="0"/>
 
   <xacro:counterweight k="1" location="$(arg cw1_location)" mass="${float($(arg cw1_mass))}" d="${float($(arg cw1_d))}"/>
   <xacro:counterweight k="2" location="$(arg cw2_location)" mass="${float($(arg cw2_mass))}" d="${float($(arg cw2_d))}"/>

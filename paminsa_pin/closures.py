@@ -1,0 +1,54 @@
+"""Loop closures: residuals, Jacobians, drifts, the independent row set and the mobility.
+
+Every closure is a Pinocchio ``PointAnchorConstraintModel``: frames ``closedloopN_A`` and
+``closedloopN_B`` must coincide. Its residual is the position of B in the frame of A (m); its
+Jacobian J = ∂residual/∂q (+ sign, anchor convention) maps tree velocities to the relative
+velocity of B in A; ``J a + γ`` is the relative acceleration.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from .model import Paminsa, Workspace
+
+
+def compute(robot: Paminsa, q: np.ndarray, v=None, a=None, ws: Workspace | None = None) -> Workspace:
+    """Run the kinematics the closures need at (q, v, a) and evaluate every closure."""
+    ws = ws or robot._ws
+    m, d = robot.model, ws.data
+    pin.computeJointJacobians(m, d, q)
+    if v is not None:
+        pin.forwardKinematics(m, d, q, v, np.zeros(m.nv) if a is None else a)
+    for cm, cd in zip(robot.constraint_models, ws.constraint_datas):
+        cm.calc(m, d, cd)
+    return ws
+
+
+def residual(robot: Paminsa, q: np.ndarray, ws: Workspace | None = None) -> np.ndarray:
+    """Stacked closure residuals (33,), m: position of each B frame in its A frame."""
+    ws = compute(robot, q, ws=ws)
+    return np.concatenate([cd.constraint_position_error for cd in ws.constraint_datas])
+
+
+def jacobian_from(robot: Paminsa, ws: Workspace) -> np.ndarray:
+    """Stacked closure Jacobian (33, nv) of the closures evaluated in ``ws``."""
+    return pin.getConstraintsJacobian(robot.model, ws.data, robot.constraint_models, ws.constraint_datas)
+
+
+def closure_jacobian(robot: Paminsa, q: np.ndarray, ws: Workspace | None = None) -> np.ndarray:
+    """Stacked closure Jacobian J (33, nv) at q (rows in the frames of the A sides)."""
+    return jacobian_from(robot, compute(robot, q, ws=ws))
+
+
+def drift(robot: Paminsa, q: np.ndarray, v: np.ndarray, ws: Workspace | None = None) -> np.ndarray:
+    """Closure drift γ(q, v) (33,), m/s²: the relative acceleration at zero tree acceleration."""
+    ws = compute(robot, q, v, None, ws)
+    return np.concatenate([cd.constraint_acceleration_error for cd in ws.constraint_datas])
+
+
+def mobility(robot: Paminsa, q: np.ndarray, ws: Workspace | None = None) -> int:
+    """nv − rank(J) at q: the machine's degrees of freedom (4 at a regular configuration)."""
+    sv = np.linalg.svd(closure_jacobian(robot, q, ws), compute_uv=False)
+    return int(robot.nv - np.sum(sv > 1e-9 * sv[0]))

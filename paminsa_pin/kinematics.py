@@ -1,0 +1,210 @@
+"""Closed-loop kinematics: tree configurations, forward geometry and consistent states.
+
+``configuration`` places the tree on the loop from the closed form of the specification §4;
+``forward_geometry`` solves the closures with Pinocchio (Gauss-Newton on the anchors'
+residuals); ``state`` builds velocities and accelerations of the tree from the closure
+Jacobians and drifts: v_p = −J_p⁻¹ J_a q̇_a, a_p = −J_p⁻¹ (J_a q̈_a + γ) on the independent rows.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import scipy.linalg
+
+from . import closures
+from ._arrays import as_batch, broadcast_rates, like_input
+from .exceptions import ConvergenceError, SingularityError, WorkspaceError
+from .geometry import (
+    BETA_OFF,
+    actuation_jacobian,
+    actuation_rates,
+    direct_geometry,
+    leg_geometry,
+    valid_modes,
+    wrap,
+)
+from .model import Paminsa, Workspace
+
+
+def check_regular(robot: Paminsa, poses: np.ndarray, single: bool = False) -> np.ndarray:
+    """Raise :class:`SingularityError` where cond(∂(θ1,θ2,θ3)/∂(x,y,θ)) > robot.max_condition.
+
+    Returns the closed-form Jacobians J_a = ∂q_a/∂p, shape (N, 4, 4).
+    """
+    Ja = actuation_jacobian(robot.params, poses)
+    cond = np.linalg.cond(Ja[:, :3, :3])
+    bad = ~(cond <= robot.max_condition)
+    if bad.any():
+        i = int(np.argmax(bad))
+        where = "" if single else f" (sample {i})"
+        raise SingularityError(
+            f"singular configuration{where} at pose {poses[i].tolist()}: condition number of the "
+            f"horizontal actuation Jacobian is {cond[i]:.3g} > {robot.max_condition:.3g}",
+            condition=float(cond[i]),
+            index=i,
+        )
+    return Ja
+
+
+def _tree_configurations(robot: Paminsa, poses: np.ndarray, single: bool) -> np.ndarray:
+    g = leg_geometry(robot.params, poses, single=single)
+    qi = robot.q_index
+    q = np.zeros((poses.shape[0], robot.nq))
+    q[:, qi["joint1"]] = g.Z
+    for k in range(3):
+        leg = f"leg{k + 1}_"
+        q[:, qi[leg + "joint10"]] = g.theta[:, k]
+        q[:, qi[leg + "joint2"]] = g.theta[:, k]
+        q[:, qi[leg + "joint8p"]] = g.X4[:, k]
+        q[:, qi[leg + "joint8_B8"]] = g.phi[:, k]
+        q[:, qi[leg + "joint8_B7"]] = g.psi[:, k]
+        q[:, qi[leg + "joint9"]] = wrap(g.psi[:, k] - g.phi[:, k])
+        q[:, qi[leg + "joint7"]] = wrap(g.phi[:, k] - g.psi[:, k])
+    q[:, qi["leg1_joint5"]] = -g.psi[:, 0]
+    q[:, qi["leg1_joint6"]] = wrap(poses[:, 2] - g.beta[:, 0])
+    return q
+
+
+def configuration(robot: Paminsa, pose) -> np.ndarray:
+    """Tree configuration q on the closed loop, (nq,) or (N, nq), from the closed form.
+
+    Parameters
+    ----------
+    pose : array_like, shape (4,) or (N, 4)
+        Platform pose (x, y, θ, z): m, m, rad, m.
+    """
+    poses, single = as_batch(pose, "pose")
+    return like_input(_tree_configurations(robot, poses, single), single)
+
+
+def platform_pose(robot: Paminsa, q: np.ndarray, ws: Workspace | None = None) -> np.ndarray:
+    """Pose (x, y, θ, z) of the platform frame at tree configuration q (forward kinematics)."""
+    ws = ws or robot._ws
+    pin.framesForwardKinematics(robot.model, ws.data, q)
+    M = ws.data.oMf[robot.platform_frame]
+    x, y, z = M.translation
+    return np.array([x, y, np.arctan2(M.rotation[1, 0], M.rotation[0, 0]), z])
+
+
+def _closed_form_near(robot: Paminsa, qa: np.ndarray, near: np.ndarray | None) -> np.ndarray:
+    """The closed-form assembly mode of q_a closest to ``near`` (or to θ = 0)."""
+    modes = direct_geometry(robot.params, qa[None])
+    ok = valid_modes(robot.params, qa[None], modes)[0]
+    if not ok.any():
+        raise WorkspaceError(f"no assembly mode of q_a = {qa.tolist()} puts every leg in front of its axis")
+    ref = np.array([0.0, 0.0, 0.0, 0.0]) if near is None else near
+    dist = [np.inf if not ok[m] else np.abs(wrap(modes[0, m, 2] - ref[2])) + np.hypot(*(modes[0, m, :2] - ref[:2]))
+            for m in range(2)]
+    return modes[0, int(np.argmin(dist))]
+
+
+def forward_geometry(robot: Paminsa, q_a, near=None, *, tol: float = 1e-13, max_iter: int = 30) -> np.ndarray:
+    """Direct geometric model by Gauss-Newton on Pinocchio's closure residuals.
+
+    Parameters
+    ----------
+    q_a : array_like, shape (4,) or (N, 4)
+        Actuated coordinates (θ1, θ2, θ3, Z): rad, rad, rad, m.
+    near : array_like, shape (4,) or (N, 4), optional
+        Pose(s) to start from; the solver follows the assembly mode continuous with it.
+        Without it, the closed-form mode nearest θ = 0 seeds the solver.
+    tol : float
+        Closure residual to reach, m.
+
+    Returns
+    -------
+    numpy.ndarray
+        Pose(s) (x, y, θ, z), m and rad.
+    """
+    qas, single = as_batch(q_a, "q_a")
+    nears = None if near is None else as_batch(near, "near")[0]
+    if nears is not None and nears.shape[0] != qas.shape[0]:
+        raise ValueError(f"near must have one pose per q_a sample, got {nears.shape[0]} for {qas.shape[0]}")
+    out = np.empty_like(qas)
+    ws = robot._ws
+    act, pas = robot.actuated_v, robot.passive_v
+    for i, qa in enumerate(qas):
+        start = _closed_form_near(robot, qa, None) if nears is None else nears[i]
+        q = configuration(robot, start)
+        q[act] = qa  # the joints of the motors are the actuated coordinates
+        for _ in range(max_iter):
+            r = closures.residual(robot, q, ws)
+            err = np.max(np.abs(r))
+            if err <= tol:
+                break
+            J = closures.jacobian_from(robot, ws)[:, pas]
+            q[pas] -= scipy.linalg.lstsq(J, r, lapack_driver="gelsy")[0]
+        else:
+            raise ConvergenceError(
+                f"forward geometry did not converge for q_a = {qa.tolist()}"
+                f"{'' if single else f' (sample {i})'}: closure residual {err:.3g} m after {max_iter} iterations"
+            )
+        out[i] = platform_pose(robot, q, ws)
+    check_regular(robot, out, single)
+    return like_input(out, single)
+
+
+def actuated_rates(robot: Paminsa, pose, pose_dot=None, pose_ddot=None):
+    """(q_a, q̇_a, q̈_a) from the platform's pose and rates, each (4,) or (N, 4).
+
+    q̇_a = J_a ṗ and q̈_a = J_a p̈ + J̇_a ṗ with J_a = ∂q_a/∂p in closed form (rad, rad/s,
+    rad/s² for θ_k; m, m/s, m/s² for Z).
+    """
+    poses, single = as_batch(pose, "pose")
+    pd = broadcast_rates(pose_dot, poses.shape[0], "pose_dot", single)
+    pdd = broadcast_rates(pose_ddot, poses.shape[0], "pose_ddot", single)
+    return tuple(like_input(x, single) for x in actuation_rates(robot.params, poses, pd, pdd))
+
+
+def closed_loop_states(robot: Paminsa, poses, pose_dot, pose_ddot, single=False, ws: Workspace | None = None):
+    """Iterate over consistent states: yields ``(i, q, v, a, lu, J_a)`` per sample.
+
+    ``lu`` is the LU factorisation of the passive block J_p of the independent closure rows
+    (for the transposed solves of statics and dynamics), ``J_a`` their actuated block.
+    """
+    check_regular(robot, poses, single)
+    q = _tree_configurations(robot, poses, single)
+    _, qa_d, qa_dd = actuation_rates(robot.params, poses, pose_dot, pose_ddot)
+    ws = ws or robot._ws
+    act, pas = robot.actuated_v, robot.passive_v
+    for i in range(poses.shape[0]):
+        J = closures.closure_jacobian(robot, q[i], ws)[robot.rows_for(q[i])]
+        lu = scipy.linalg.lu_factor(J[:, pas])
+        Ja = J[:, act]
+        v = np.zeros(robot.nv)
+        v[act] = qa_d[i]
+        v[pas] = -scipy.linalg.lu_solve(lu, Ja @ qa_d[i])
+        gamma = closures.drift(robot, q[i], v, ws)[robot.rows_for(q[i])]
+        a = np.zeros(robot.nv)
+        a[act] = qa_dd[i]
+        a[pas] = -scipy.linalg.lu_solve(lu, Ja @ qa_dd[i] + gamma)
+        yield i, q[i], v, a, lu, Ja
+
+
+def state(robot: Paminsa, pose, pose_dot=None, pose_ddot=None, ws: Workspace | None = None):
+    """Consistent tree state (q, v, a) on the closed loop.
+
+    Parameters
+    ----------
+    pose, pose_dot, pose_ddot : array_like, shape (4,) or (N, 4)
+        Platform pose (m, m, rad, m) and its first and second time derivatives (per s, per s²);
+        rates default to zero.
+
+    Returns
+    -------
+    (q, v, a) : numpy.ndarray, each (nq,) or (N, nq)
+        With J v = 0 and J a + γ(q, v) = 0 for every closure row.
+    """
+    poses, single = as_batch(pose, "pose")
+    n = poses.shape[0]
+    pd = broadcast_rates(pose_dot, n, "pose_dot", single)
+    pdd = broadcast_rates(pose_ddot, n, "pose_ddot", single)
+    q, v, a = (np.zeros((n, robot.nq)) for _ in range(3))
+    for i, qi, vi, ai, _, _ in closed_loop_states(robot, poses, pd, pdd, single, ws):
+        q[i], v[i], a[i] = qi, vi, ai
+    return like_input(q, single), like_input(v, single), like_input(a, single)
+
+
+__all__ = ["configuration", "forward_geometry", "state", "actuated_rates", "platform_pose", "check_regular",
+           "BETA_OFF"]

@@ -1,0 +1,227 @@
+"""The closed-loop Pinocchio model of the PAMINSA: tree, closures, actuation split, workspaces.
+
+:class:`Paminsa` is the immutable description of one machine (parameters, ``pin.Model``,
+geometry models, closure constraint models, actuated/passive index sets, the fixed set of
+independent closure rows). Per-call buffers live in a :class:`Workspace` (Pinocchio's
+``Data`` and the constraint datas); every algorithm takes one, defaulting to the robot's own.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+
+from .description import CLOSURES, Description, load_description, parse_sidecar
+from .geometry import BETA_OFF, GAMMA
+from .parameters import PaminsaParameters
+
+#: the nominal pose H0 (x, y, θ, z) of the specification, m and rad
+NOMINAL_POSE = np.array([0.0, 0.0, 0.0, -0.3])
+
+
+@dataclass
+class Workspace:
+    """Per-call buffers: Pinocchio ``Data`` and the closure constraint datas."""
+
+    data: pin.Data
+    constraint_datas: list = field(default_factory=list)
+    rigid_datas: list | None = None  # for constraintDynamics, created on demand
+
+
+class Paminsa:
+    """The PAMINSA as a Pinocchio tree with loop-closure constraints.
+
+    Parameters
+    ----------
+    params : PaminsaParameters, optional
+        Machine parameters (default: the paper's Appendix-4 set).
+    max_condition : float
+        Bound on the condition number of the horizontal block of J_a = ∂q_a/∂p beyond which a
+        pose counts as singular (:class:`~paminsa_pin.exceptions.SingularityError`).
+
+    Attributes
+    ----------
+    model : pinocchio.Model
+        The tree (nq = nv = 24): carriage on joint 1 (M4), per leg joint 10 (M_k), slider 8',
+        pins 8 (B8 and B7), 9, 7, the vertical joint 2 of B2; leg 1 also joints 5 and 6 to the
+        platform.
+    visual_model, collision_model : pinocchio.GeometryModel
+    constraint_models : list of pinocchio.PointAnchorConstraintModel
+        The 11 point closures of the sidecar (33 rows; 20 independent).
+    actuated_v, passive_v : numpy.ndarray of int
+        Velocity indices of (M1, M2, M3, M4) and of the 20 passive joints.
+    rows_for : callable
+        The independent closure rows (20) at a configuration, from two fixed structural sets.
+    mobility : int
+        nv − rank(closure Jacobian) at a regular configuration (4).
+    """
+
+    def __init__(self, params: PaminsaParameters | None = None, *, max_condition: float = 1e4):
+        self.params = params if params is not None else PaminsaParameters.paper()
+        self.max_condition = float(max_condition)
+        self.description: Description = load_description(self.params)
+        urdf = self.description.urdf
+        self.model = pin.buildModelFromXML(urdf)
+        self.visual_model = pin.buildGeomFromUrdfString(self.model, urdf, pin.GeometryType.VISUAL)
+        self.collision_model = pin.buildGeomFromUrdfString(self.model, urdf, pin.GeometryType.COLLISION)
+        pairs, motors = parse_sidecar(self.description.sidecar)
+        self.closure_frames = pairs
+        self.motor_joints = motors
+        self.constraint_models = [self._point_anchor(a, b) for a, b in pairs]
+        m = self.model
+        self.q_index = {m.names[j]: m.idx_qs[j] for j in range(1, m.njoints)}
+        self.v_index = {m.names[j]: m.idx_vs[j] for j in range(1, m.njoints)}
+        self.actuated_v = np.array([self.v_index[name] for name in motors])
+        self.passive_v = np.array([i for i in range(m.nv) if i not in set(self.actuated_v)])
+        self.platform_frame = m.getFrameId("platform")
+        self._ws = self.workspace()
+        self._row_sets = self._independent_row_sets()
+        from .closures import mobility  # local: closures and kinematics import this module
+        from .kinematics import configuration
+
+        self.mobility = mobility(self, configuration(self, NOMINAL_POSE))
+
+    def _independent_row_sets(self) -> tuple[np.ndarray, np.ndarray]:
+        """The two structural sets of 20 independent closure rows.
+
+        Kept per closure (local axes of its A frame): joint 4, the in-plane rows x, z of B3;
+        joint 3, rows r and h of B2's frame at P3 and the tangential row r at the second hinge
+        point; P5 of legs 2 and 3, the horizontal rows x, y of the platform frame. The two
+        platform heights are redundant (the legs share Z): one is kept, the one of the leg
+        farther from leg 1's tilt axis, see :meth:`rows_for`.
+        """
+        keep = {"joint4": (0, 2), "joint3": (0, 2), "joint3_axis": (0,), "p5": (0, 1)}
+        base, z_rows = [], []
+        for n, _, kind in CLOSURES:
+            base += [3 * (n - 1) + r for r in keep[kind]]
+            if kind == "p5":
+                z_rows.append(3 * (n - 1) + 2)
+        return tuple(np.array(sorted(base + [z])) for z in z_rows)
+
+    def rows_for(self, q: np.ndarray) -> np.ndarray:
+        """The independent closure rows to use at tree configuration q (20 indices).
+
+        The platform may tilt about the axis of leg 1's joint 5 (through P5_1 along n_1); the
+        height row of the leg (2 or 3) whose P5 has the larger lever arm about that axis fixes it.
+        """
+        beta1 = q[self.q_index["leg1_joint10"]] + BETA_OFF[0]
+        theta = q[self.q_index["leg1_joint6"]] + beta1
+        n1 = np.array([np.sin(beta1), -np.cos(beta1)])
+        lever = []
+        for g in GAMMA[1:]:
+            d = np.array([np.cos(theta + g) - np.cos(theta + GAMMA[0]), np.sin(theta + g) - np.sin(theta + GAMMA[0])])
+            lever.append(abs(d[0] * n1[1] - d[1] * n1[0]))
+        return self._row_sets[0] if lever[0] >= lever[1] else self._row_sets[1]
+
+    # ------------------------------------------------------------------ construction helpers
+    def _point_anchor(self, frame_a: str, frame_b: str) -> pin.PointAnchorConstraintModel:
+        fa = self.model.frames[self.model.getFrameId(frame_a)]
+        fb = self.model.frames[self.model.getFrameId(frame_b)]
+        cm = pin.PointAnchorConstraintModel(self.model, fa.parentJoint, fa.placement, fb.parentJoint, fb.placement)
+        cm.name = f"{frame_a}-{frame_b}"
+        return cm
+
+    def workspace(self) -> Workspace:
+        """A fresh set of per-call buffers (one per thread)."""
+        return Workspace(self.model.createData(), [cm.createData() for cm in self.constraint_models])
+
+    # ------------------------------------------------------------------ bookkeeping
+    @property
+    def nq(self) -> int:
+        """Tree configuration size (24)."""
+        return self.model.nq
+
+    @property
+    def nv(self) -> int:
+        """Tree velocity size (24)."""
+        return self.model.nv
+
+    @property
+    def n_closure_rows(self) -> int:
+        """Rows of the stacked closure Jacobian (33)."""
+        return sum(cm.residualSize() for cm in self.constraint_models)
+
+    @property
+    def total_mass(self) -> float:
+        """Total mass of the moving bodies, kg."""
+        return float(sum(self.model.inertias[j].mass for j in range(1, self.model.njoints)))
+
+    def summary(self) -> dict:
+        """Bodies, joints, closures and mobility of the model (plain data)."""
+        m = self.model
+        return {
+            "bodies": m.nbodies - 1,
+            "joints": m.njoints - 1,
+            "nq": m.nq,
+            "nv": m.nv,
+            "closures": len(self.constraint_models),
+            "closure_rows": self.n_closure_rows,
+            "independent_rows": len(self._row_sets[0]),
+            "mobility": self.mobility,
+            "motors": list(self.motor_joints),
+            "total_mass_kg": self.total_mass,
+        }
+
+    def __repr__(self) -> str:
+        s = self.summary()
+        return (
+            f"Paminsa(nq={s['nq']}, nv={s['nv']}, closures={s['closures']} "
+            f"({s['closure_rows']} rows, {s['independent_rows']} independent), mobility={s['mobility']})"
+        )
+
+    # ------------------------------------------------------------------ algorithms (thin wrappers)
+    def inverse_geometry(self, pose):
+        """Closed-form IGM: pose (x, y, θ, z) [m, m, rad, m] → q_a (θ1, θ2, θ3, Z) [rad, rad, rad, m]."""
+        from .geometry import inverse_geometry
+
+        return inverse_geometry(self.params, pose)
+
+    def configuration(self, pose):
+        """Tree configuration q (24,) or (N, 24) on the closed loop for pose(s) (m, rad)."""
+        from .kinematics import configuration
+
+        return configuration(self, pose)
+
+    def forward_geometry(self, q_a, near=None, **kwargs):
+        """Pose (x, y, θ, z) [m, rad] from q_a by Newton on the closures; see kinematics."""
+        from .kinematics import forward_geometry
+
+        return forward_geometry(self, q_a, near=near, **kwargs)
+
+    def state(self, pose, pose_dot=None, pose_ddot=None):
+        """Consistent tree state (q, v, a) for platform pose, rates (m, rad, /s, /s²)."""
+        from .kinematics import state
+
+        return state(self, pose, pose_dot, pose_ddot)
+
+    def actuated_rates(self, pose, pose_dot=None, pose_ddot=None):
+        """(q_a, q̇_a, q̈_a) for platform pose and rates (rad, m and their rates)."""
+        from .kinematics import actuated_rates
+
+        return actuated_rates(self, pose, pose_dot, pose_ddot)
+
+    def static_torques(self, pose, payload=None):
+        """Holding efforts (M1, M2, M3, M4) [N·m, N·m, N·m, N]; see statics."""
+        from .statics import static_torques
+
+        return static_torques(self, pose, payload=payload)
+
+    def static_torque_contributions(self, pose):
+        """Share of every body and joint mass in the static efforts; see statics."""
+        from .statics import static_torque_contributions
+
+        return static_torque_contributions(self, pose)
+
+    def inverse_dynamics(self, pose, pose_dot=None, pose_ddot=None, **kwargs):
+        """Actuator efforts along a motion [N·m, N·m, N·m, N]; see dynamics."""
+        from .dynamics import inverse_dynamics
+
+        return inverse_dynamics(self, pose, pose_dot, pose_ddot, **kwargs)
+
+
+def load(params: PaminsaParameters | None = None, **kwargs) -> Paminsa:
+    """Load the PAMINSA (the paper's set by default), in the spirit of example-robot-data."""
+    return Paminsa(params, **kwargs)
+
