@@ -267,3 +267,23 @@ def actuation_rates(params: PaminsaParameters, poses: np.ndarray, pose_dot: np.n
     q_a_dot = np.column_stack([theta_dot, pose_dot[:, 3] / k])
     q_a_ddot = np.column_stack([theta_ddot, pose_ddot[:, 3] / k])
     return q_a, q_a_dot, q_a_ddot
+
+
+def regular_mask(params: PaminsaParameters, poses: np.ndarray, max_condition: float) -> np.ndarray:
+    """Which poses (N, 4) are assemblable and regular, without raising: bool (N,).
+
+    A pose is kept where every pantograph assembles (|P8P5| strictly inside ``params.rho_range``),
+    every P5 is off its actuator axis, and cond(∂(θ1,θ2,θ3)/∂(x,y,θ)) ≤ ``max_condition``.
+    """
+    e = axis_points(params)
+    p5 = platform_points(params, poses)
+    d = p5[..., :2] - e[None]
+    X1 = np.hypot(d[..., 0], d[..., 1])
+    X4 = -X1 / (params.k - 1)
+    rho = np.hypot(X1 - X4, p5[..., 2])
+    lo, hi = params.rho_range
+    ok = ((X1 >= MIN_AXIS_DISTANCE) & (rho > lo * (1 + 1e-9)) & (rho < hi * (1 - 1e-9))).all(axis=1)
+    cond = np.full(poses.shape[0], np.inf)
+    if ok.any():
+        cond[ok] = np.linalg.cond(actuation_jacobian(params, poses[ok])[:, :3, :3])
+    return ok & (cond <= max_condition)

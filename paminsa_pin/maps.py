@@ -1,0 +1,90 @@
+"""Workspace maps of the static efforts (the paper's Fig. 3: input torques over the workspace)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from tqdm.auto import tqdm
+
+from .geometry import regular_mask
+from .model import Paminsa
+from .parameters import PaminsaParameters
+
+
+@dataclass(frozen=True)
+class TorqueMap:
+    """Static efforts over a horizontal grid of platform positions at fixed θ and z.
+
+    Attributes
+    ----------
+    x, y : numpy.ndarray, (nx,) and (ny,)
+        Grid coordinates of the platform centre, m.
+    theta, z : float
+        Platform orientation (rad) and height (m) of the map.
+    tau : numpy.ma.MaskedArray, (ny, nx, 4)
+        Efforts (M1, M2, M3 in N·m, M4 in N), masked outside the workspace or near singularities.
+    valid : numpy.ndarray of bool, (ny, nx)
+        True where the pose is assemblable and regular.
+    """
+
+    x: np.ndarray
+    y: np.ndarray
+    theta: float
+    z: float
+    tau: np.ma.MaskedArray
+    valid: np.ndarray
+
+    def max_abs(self, actuator: int) -> float:
+        """Largest |τ| of one actuator (0-based) over the valid part of the map."""
+        return float(np.abs(self.tau[..., actuator]).max())
+
+
+def static_torque_map(
+    theta: float = np.pi / 3,
+    z: float = -0.3,
+    x_range: tuple[float, float] = (-0.35, 0.35),
+    y_range: tuple[float, float] = (-0.35, 0.35),
+    resolution: int | tuple[int, int] = 200,
+    params: PaminsaParameters | None = None,
+    *,
+    robot: Paminsa | None = None,
+    progress: bool = True,
+    chunk: int = 2000,
+) -> TorqueMap:
+    """Static efforts over the workspace at fixed (θ, z), Pinocchio path.
+
+    Parameters
+    ----------
+    theta : float
+        Platform orientation, rad (the paper's Fig. 3 uses π/3).
+    z : float
+        Platform height, m.
+    x_range, y_range : (float, float)
+        Extent of the grid, m.
+    resolution : int or (int, int)
+        Grid points along x and y.
+    params : PaminsaParameters, optional
+        Machine parameters (default: the paper's set); ignored when ``robot`` is given.
+    progress : bool
+        Show a tqdm progress bar.
+    """
+    robot = robot or Paminsa(params)
+    nx, ny = (resolution, resolution) if np.isscalar(resolution) else resolution
+    if nx < 2 or ny < 2 or not (x_range[1] > x_range[0] and y_range[1] > y_range[0]):
+        raise ValueError(f"need ≥ 2 points and increasing ranges, got {resolution}, {x_range}, {y_range}")
+    if not np.all(np.isfinite([theta, z, *x_range, *y_range])):
+        raise ValueError("theta, z and the ranges must be finite")
+    x = np.linspace(*x_range, int(nx))
+    y = np.linspace(*y_range, int(ny))
+    X, Y = np.meshgrid(x, y)
+    poses = np.column_stack([X.ravel(), Y.ravel(), np.full(X.size, theta), np.full(X.size, z)])
+    valid = regular_mask(robot.params, poses, robot.max_condition)
+    tau = np.zeros((poses.shape[0], 4))
+    idx = np.flatnonzero(valid)
+    chunks = [idx[i : i + chunk] for i in range(0, idx.size, chunk)]
+    for part in tqdm(chunks, desc="torque map", unit="chunk", disable=not progress or len(chunks) < 3):
+        tau[part] = robot.static_torques(poses[part])
+    mask = np.repeat(~valid[:, None], 4, axis=1)
+    tau_grid = np.ma.MaskedArray(tau, mask=mask).reshape(int(ny), int(nx), 4)
+    return TorqueMap(x, y, float(theta), float(z), tau_grid, valid.reshape(int(ny), int(nx)))

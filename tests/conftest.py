@@ -1,0 +1,96 @@
+"""Shared fixtures and helpers of the paminsa_pin test suite.
+
+* ``robot``: one :class:`paminsa_pin.model.Paminsa` of the paper's set for the whole session;
+* ``params``: the paper's parameter set;
+* ``random_poses`` / :func:`regular_poses`: ≥ 500 random poses of the regular test region of the
+  specification (§1: |x|, |y| ≤ 0.15 m, |θ| ≤ 60°, z ∈ [−0.7, −0.2] m), fixed seed, without
+  the few poses within 5 cm of an actuator axis or with cond(J_a[:3, :3]) > 1e3;
+* hypothesis strategies :func:`poses_in` (any box), :data:`regular_pose` and :data:`wide_pose`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import strategies as st
+
+from paminsa_pin import geometry
+from paminsa_pin.model import Paminsa
+from paminsa_pin.parameters import PaminsaParameters
+
+SEED = 20050924  # DETC2005, 24–28 September 2005
+N_DRAWS = 560
+MIN_POSES = 500
+
+#: the regular test region (spec §1): (low, high) of x, y, θ, z
+REGULAR_BOX = ((-0.15, 0.15), (-0.15, 0.15), (-np.pi / 3, np.pi / 3), (-0.7, -0.2))
+#: a wider box with unreachable and singular poses (spec §1: z up to −0.1 or down to −0.8, and
+#: beyond: rotations up to ±180°, legs folding or over-stretching)
+WIDE_BOX = ((-0.35, 0.35), (-0.35, 0.35), (-np.pi, np.pi), (-1.3, 0.3))
+
+#: reference poses of the specification §5
+H0 = np.array([0.0, 0.0, 0.0, -0.3])
+S = np.array([0.05, -0.03, np.pi / 3, -0.3])
+POSE_RATES = np.array([0.3, -0.2, 0.5, 0.1])
+
+
+def regular_poses(params: PaminsaParameters | None = None, n_draws: int = N_DRAWS, seed: int = SEED) -> np.ndarray:
+    """Uniform draws of the regular region, filtered (min X1 ≥ 0.05 m, cond ≤ 1e3); (N, 4)."""
+    params = params or PaminsaParameters.paper()
+    rng = np.random.default_rng(seed)
+    lo, hi = np.array(REGULAR_BOX).T
+    poses = lo + (hi - lo) * rng.random((n_draws, 4))
+    x1 = geometry.leg_geometry(params, poses).X1.min(axis=1)
+    cond = np.linalg.cond(geometry.actuation_jacobian(params, poses)[:, :3, :3])
+    return poses[(x1 >= 0.05) & (cond <= 1e3)]
+
+
+def random_rates(n: int, seed: int = SEED + 1, scale=(0.3, 0.3, 1.0, 0.3)) -> tuple[np.ndarray, np.ndarray]:
+    """Random pose rates and accelerations (N, 4): m/s and rad/s, m/s² and rad/s²."""
+    rng = np.random.default_rng(seed)
+    s = np.asarray(scale)
+    return s * rng.uniform(-1, 1, (n, 4)), 3 * s * rng.uniform(-1, 1, (n, 4))
+
+
+def angle_error(a, b) -> np.ndarray:
+    """|a − b| with the θ column (index 2) wrapped to (−π, π]."""
+    d = np.asarray(a, dtype=float) - np.asarray(b, dtype=float)
+    d[..., 2] = geometry.wrap(d[..., 2])
+    return np.abs(d)
+
+
+def qa_error(a, b) -> np.ndarray:
+    """|q_a − q_a'| with the three actuator angles wrapped."""
+    d = np.asarray(a, dtype=float) - np.asarray(b, dtype=float)
+    d[..., :3] = geometry.wrap(d[..., :3])
+    return np.abs(d)
+
+
+@pytest.fixture(scope="session")
+def params() -> PaminsaParameters:
+    return PaminsaParameters.paper()
+
+
+@pytest.fixture(scope="session")
+def robot() -> Paminsa:
+    return Paminsa()
+
+
+@pytest.fixture(scope="session")
+def random_poses(params) -> np.ndarray:
+    poses = regular_poses(params)
+    assert poses.shape[0] >= MIN_POSES, f"only {poses.shape[0]} regular poses left after filtering"
+    return poses
+
+
+# ---------------------------------------------------------------------- hypothesis strategies
+def poses_in(box=REGULAR_BOX) -> st.SearchStrategy:
+    """Poses (4,) drawn in a box ((x_lo, x_hi), (y_lo, y_hi), (θ_lo, θ_hi), (z_lo, z_hi))."""
+    return st.tuples(
+        *(st.floats(lo, hi, allow_nan=False, allow_infinity=False) for lo, hi in box)
+    ).map(lambda t: np.array(t, dtype=float))
+
+
+regular_pose = poses_in(REGULAR_BOX)
+wide_pose = poses_in(WIDE_BOX)
+pose_rates = st.tuples(*(st.floats(-1.0, 1.0) for _ in range(4))).map(lambda t: np.array(t, dtype=float))
