@@ -5,9 +5,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.ndimage
 from tqdm.auto import tqdm
 
-from .geometry import regular_mask
+from .geometry import actuation_jacobian, regular_mask
 from .model import Paminsa
 from .parameters import PaminsaParameters
 
@@ -25,7 +26,7 @@ class TorqueMap:
     tau : numpy.ma.MaskedArray, (ny, nx, 4)
         Efforts (M1, M2, M3 in N·m, M4 in N), masked outside the workspace or near singularities.
     valid : numpy.ndarray of bool, (ny, nx)
-        True where the pose is assemblable and regular.
+        True where the pose is assemblable, regular and connected to the map's centre.
     """
 
     x: np.ndarray
@@ -40,11 +41,29 @@ class TorqueMap:
         return float(np.abs(self.tau[..., actuator]).max())
 
 
+def _connected_to_centre(valid: np.ndarray, X: np.ndarray, Y: np.ndarray) -> np.ndarray:
+    """Keep the regular poses connected (on the grid) to the one nearest the map's centre.
+
+    Beyond the singularity curve that surrounds it lie poses of other working modes (a P5 past
+    its actuator axis): not reachable without crossing a singularity, so not the workspace.
+    """
+    grid = valid.reshape(X.shape)
+    labels, _ = scipy.ndimage.label(grid)
+    centre = np.unravel_index(_centre(X, Y, valid), X.shape)
+    return (labels == labels[centre]).ravel() if grid[centre] else np.zeros(valid.shape, bool)
+
+
+def _centre(X: np.ndarray, Y: np.ndarray, valid: np.ndarray) -> int:
+    """Flat index of the valid grid point nearest the map's centre."""
+    r2 = (X - X.mean()) ** 2 + (Y - Y.mean()) ** 2
+    return int(np.argmin(np.where(valid, r2.ravel(), np.inf)))
+
+
 def static_torque_map(
     theta: float = np.pi / 3,
     z: float = -0.3,
-    x_range: tuple[float, float] = (-0.35, 0.35),
-    y_range: tuple[float, float] = (-0.35, 0.35),
+    x_range: tuple[float, float] = (-0.32, 0.32),
+    y_range: tuple[float, float] = (-0.32, 0.32),
     resolution: int | tuple[int, int] = 200,
     params: PaminsaParameters | None = None,
     *,
@@ -80,6 +99,10 @@ def static_torque_map(
     X, Y = np.meshgrid(x, y)
     poses = np.column_stack([X.ravel(), Y.ravel(), np.full(X.size, theta), np.full(X.size, z)])
     valid = regular_mask(robot.params, poses, robot.max_condition)
+    # a type-II singularity changes the sign of det ∂(θ1,θ2,θ3)/∂(x,y,θ): keep the centre's side
+    det = np.zeros(poses.shape[0])
+    det[valid] = np.linalg.det(actuation_jacobian(robot.params, poses[valid])[:, :3, :3])
+    valid = _connected_to_centre(valid & (np.sign(det) == np.sign(det[_centre(X, Y, valid)])), X, Y)
     tau = np.zeros((poses.shape[0], 4))
     idx = np.flatnonzero(valid)
     chunks = [idx[i : i + chunk] for i in range(0, idx.size, chunk)]

@@ -176,9 +176,9 @@ class PaminsaParameters:
         return (abs(self.l_B4 - self.l_B8), self.l_B4 + self.l_B8)
 
     @property
-    def is_balanced(self) -> bool:
-        """True when every leg carries a counterweight."""
-        return all(c is not None for c in self.counterweights)
+    def counterweight_mass(self) -> float:
+        """Total mass of the counterweights of the three legs, kg."""
+        return float(sum(c.mass for c in self.counterweights if c is not None))
 
     # ------------------------------------------------------------------ TOML
     def to_dict(self) -> dict[str, Any]:

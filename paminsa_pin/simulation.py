@@ -107,7 +107,7 @@ def simulate(
     *,
     effort_times=None,
     reference=None,
-    gains: tuple[float, float] = (900.0, 60.0),
+    gains: tuple[float, float] = (1.0e4, 200.0),
     baumgarte: tuple[float, float] | None = None,
 ) -> SimulationResult:
     """Integrate the closed-loop dynamics with fixed-step RK4.
@@ -128,7 +128,7 @@ def simulate(
         τ = τ_ff + M_a(q) (k_p e + k_d ė), e = q_a,ref − q_a, with M_a = Eᵀ M E the reduced mass
         matrix and the reference's q_a, q̇_a at the stage time.
     gains : (float, float)
-        (k_p in s⁻², k_d in s⁻¹) of the tracking loop (default: a critically damped 30 rad/s loop).
+        (k_p in s⁻², k_d in s⁻¹) of the tracking loop (default: a critically damped 100 rad/s loop).
     baumgarte : (float, float), optional
         (k_p in s⁻², k_d in s⁻¹) closure stabilisation; none by default (RK4 at 1 ms drifts
         by ~1e-11 m over 2 s).

@@ -40,9 +40,22 @@ def regular_poses(params: PaminsaParameters | None = None, n_draws: int = N_DRAW
     rng = np.random.default_rng(seed)
     lo, hi = np.array(REGULAR_BOX).T
     poses = lo + (hi - lo) * rng.random((n_draws, 4))
-    x1 = geometry.leg_geometry(params, poses).X1.min(axis=1)
+    x1, rho = leg_distances(params, poses)
     cond = np.linalg.cond(geometry.actuation_jacobian(params, poses)[:, :3, :3])
-    return poses[(x1 >= 0.05) & (cond <= 1e3)]
+    lo, hi = params.rho_range
+    # Not in the brief's filter, but needed: contrary to spec §1 ("every pose of it is
+    # reachable") about 6e-5 of the region (z ≈ −0.2 with some X1 < 0.08 m) folds a pantograph,
+    # |P8P5| < l_B4 − l_B8; leg_geometry would raise a WorkspaceError there (correctly).
+    reachable = ((rho > lo * (1 + 1e-6)) & (rho < hi * (1 - 1e-6))).all(axis=1)
+    return poses[(x1.min(axis=1) >= 0.05) & (cond <= 1e3) & reachable]
+
+
+def leg_distances(params: PaminsaParameters, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """X1 (distance of P5_k from its axis) and ρ = |P8P5| per leg, (N, 3) each, never raising."""
+    d = geometry.platform_points(params, poses)[..., :2] - geometry.axis_points(params)[None]
+    x1 = np.hypot(d[..., 0], d[..., 1])
+    z5 = poses[:, 3:4] + params.l_B5
+    return x1, np.hypot(x1 * params.k / (params.k - 1), z5)
 
 
 def random_rates(n: int, seed: int = SEED + 1, scale=(0.3, 0.3, 1.0, 0.3)) -> tuple[np.ndarray, np.ndarray]:

@@ -1,0 +1,224 @@
+"""The paper's analytic model (eqs. (9)-(21)), independent of Pinocchio.
+
+Eight generalized coordinates q = (x, y, θ, z, θ1, θ2, θ3, Z) (eq. (9)); T and V as the paper
+writes them (eqs. (11)-(14), Appendices 1-3); closures (16)-(17); Lagrange equations with
+multipliers (15), solved as the paper does: λ from the four pose equations (Q_x = Q_y = Q_θ =
+Q_z = 0), then the efforts from eqs. (18)-(21). The symbolic work is done once by
+:mod:`paminsa_pin.paper.generate`; this module evaluates the generated numpy code.
+
+Units: m, rad, kg, N, N·m, s, J. Efforts follow the specification §1: the actuator torques/force
+producing the motion, M q̈ + h = τ (generalized forces along +q_a).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import geometry
+from .._arrays import as_batch, broadcast_rates, like_input
+from ..exceptions import SingularityError
+from ..parameters import PaminsaParameters
+from . import _generated as gen
+from .coefficients import COEFFICIENT_NAMES, PRINTED, check_typos, leg_coefficients, term_weights
+
+
+@dataclass(frozen=True)
+class LagrangeTerms:
+    """The pieces of eqs. (15)-(21) for N states (arrays; units per coordinate).
+
+    ``q``, ``qd``, ``qdd`` (N, 8): (x, y, θ, z, θ1, θ2, θ3, Z) and rates (m, rad; per s, s²);
+    ``E`` (N, 8): d/dt(∂L/∂q̇_j) − ∂L/∂q_j (N or N·m); ``A`` (N, 4, 8): ∂s_i/∂q_j of the closures
+    (16)-(17); ``multipliers`` (N, 4): λ (N); ``efforts`` (N, 4): Q_5..Q_8 (N·m, N·m, N·m, N).
+    """
+
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    E: np.ndarray
+    A: np.ndarray
+    multipliers: np.ndarray
+    efforts: np.ndarray
+
+
+class PaperModel:
+    """The paper's Lagrange model of the PAMINSA for one parameter set.
+
+    Parameters
+    ----------
+    params : PaminsaParameters
+        Machine parameters (m, kg, kg·m², m/s²), counterweights included (specification §6).
+    corrected : bool
+        True (default): every correction of the specification §8. False: the paper as printed
+        where the printed formula can be evaluated (typos in ``coefficients.PRINTED``); the
+        closure constants of eq. (17) (l_C5k, l_C2) and the leg-3 axis (e_31, e_32) cannot be
+        evaluated as printed and are always the corrected ones (l_B5, l_B2; e_3 = (0, R_b)).
+    typos : iterable of str, optional
+        Keep exactly these typos (keys of ``coefficients.TYPOS``) as printed; overrides
+        ``corrected``. Useful to see what each typo changes.
+    """
+
+    def __init__(self, params: PaminsaParameters, corrected: bool = True, *,
+                 typos: Iterable[str] | None = None):
+        if not isinstance(params, PaminsaParameters):
+            raise TypeError(f"params must be PaminsaParameters, got {type(params).__name__}")
+        self.params = params
+        self.typos = check_typos(typos if typos is not None else (() if corrected else PRINTED))
+        self.corrected = not self.typos
+        self._coefs = leg_coefficients(params, self.typos)
+        self._cf = term_weights(self._coefs, self.typos)
+        e = geometry.axis_points(params)
+        self._leg = (e[:, 0], e[:, 1], geometry.BETA_OFF, geometry.GAMMA)
+        self._par = (params.k, params.R_pl, params.l_B5, params.l_B2)
+        self._geo = (params.k, params.l_B4, params.l_B8)
+        self._plat = (params.m_pl, params.I_pl, params.g)
+
+    def __repr__(self) -> str:
+        kind = "corrected" if self.corrected else f"printed typos {sorted(self.typos)}"
+        return f"PaperModel({kind})"
+
+    # ------------------------------------------------------------------ coefficients
+    @property
+    def coefficients(self) -> dict[str, float | np.ndarray]:
+        """M_p1, M_p2, M_p3 (N), e_3 (J), M_c1..M_c7 (kg), M_c8..M_c13 (kg·m²).
+
+        A float when the three legs agree, else an array of shape (3,) (per-leg counterweights).
+        """
+        out: dict[str, float | np.ndarray] = {}
+        for n in COEFFICIENT_NAMES:
+            v = self._coefs[n]
+            out[n] = float(v[0]) if np.all(v == v[0]) else v.copy()
+        return out
+
+    # ------------------------------------------------------------------ helpers
+    @staticmethod
+    def _columns(poses: np.ndarray, qa: np.ndarray) -> tuple:
+        """Leg coordinate group (x, y, th, z, thk, Z): pose parts (N, 1), θ_k (N, 3), Z (N, 1)."""
+        return (poses[:, 0:1], poses[:, 1:2], poses[:, 2:3], poses[:, 3:4], qa[:, :3], qa[:, 3:4])
+
+    def _axis_distance(self, poses: np.ndarray) -> np.ndarray:
+        """X1 = |P5k,xy − e_k|, (N, 3) m (Appendix 1)."""
+        d = geometry.platform_points(self.params, poses)[..., :2] - geometry.axis_points(self.params)[None]
+        return np.hypot(d[..., 0], d[..., 1])
+
+    def _states(self, pose, pose_dot, pose_ddot, need_ddot: bool):
+        poses, single = as_batch(pose, "pose")
+        n = poses.shape[0]
+        pd = broadcast_rates(pose_dot, n, "pose_dot", single)
+        pdd = broadcast_rates(pose_ddot, n, "pose_ddot", single) if need_ddot else np.zeros((n, 4))
+        if single:  # error messages without a sample index
+            geometry.leg_geometry(self.params, poses, single=True)
+        qa, qad, qadd = geometry.actuation_rates(self.params, poses, pd, pdd)
+        return poses, pd, pdd, qa, qad, qadd, single
+
+    # ------------------------------------------------------------------ energies
+    def potential_energy(self, pose) -> np.ndarray:
+        """V of eq. (11), J: m_pl g z + Σ_k (M_p1 z5k + M_p2 z9k + M_p3 Z + e_3).
+
+        pose (x, y, θ, z) in (m, m, rad, m), shape (4,) or (N, 4); returns () or (N,).
+        """
+        poses, single = as_batch(pose, "pose")
+        g = geometry.leg_geometry(self.params, poses, single=single)
+        q = self._columns(poses, np.column_stack([g.theta, g.Z]))
+        p9 = gen.point9_d1(g.X1, g.z5, self._geo)
+        V = gen.leg_potential(q, self._leg, self._par, self._cf, p9)[0].sum(axis=1)
+        V = V + gen.platform_energy(tuple(poses.T), tuple(np.zeros((4, 1))), self._plat)[1]
+        return like_input(V, single)
+
+    def kinetic_energy(self, pose, pose_dot) -> np.ndarray:
+        """T of eqs. (12)-(14), J, on the closed-loop state (q_a, q̇_a from the closed forms).
+
+        pose (m, m, rad, m) and pose_dot (m/s, m/s, rad/s, m/s), shape (4,) or (N, 4);
+        returns () or (N,).
+        """
+        poses, pd, _, qa, qad, _, single = self._states(pose, pose_dot, None, need_ddot=False)
+        q, qd = self._columns(poses, qa), self._columns(pd, qad)
+        p9 = gen.point9_d1(self._axis_distance(poses), q[3] + self.params.l_B5, self._geo)
+        T = gen.leg_kinetic(q, qd, self._leg, self._par, self._cf, p9)[0].sum(axis=1)
+        T = T + gen.platform_energy(tuple(poses.T), tuple(pd.T), self._plat)[0]
+        return like_input(T, single)
+
+    # ------------------------------------------------------------------ statics
+    def static_torques(self, pose) -> np.ndarray:
+        """Holding efforts τ_st = ∂V/∂q_a along the closed loop: (N·m, N·m, N·m, N).
+
+        τ = J_a^{-T} ∇_p V with V(p) the potential on the loop (Z = Z(z)) and
+        J_a = ∂q_a/∂p (geometry.actuation_jacobian); equals the static limit of eqs. (18)-(21).
+        pose shape (4,) or (N, 4); returns (4,) or (N, 4).
+        """
+        poses, single = as_batch(pose, "pose")
+        g = geometry.leg_geometry(self.params, poses, single=single)
+        n = poses.shape[0]
+        q = self._columns(poses, np.column_stack([g.theta, g.Z]))
+        p9 = gen.point9_d1(g.X1, g.z5, self._geo)
+        dV = [np.broadcast_to(v, (n, 3)) for v in
+              gen.leg_potential_gradient(q, self._leg, self._par, self._cf, p9)]
+        dVp = gen.platform_potential_gradient(tuple(poses.T), self._plat)
+        grad_p = np.column_stack([dV[j].sum(axis=1) + np.broadcast_to(dVp[j], n) for j in range(4)])
+        grad_a = np.column_stack([dV[4], dV[5].sum(axis=1)])  # ∂V/∂q_a at fixed pose
+        Ja = geometry.actuation_jacobian(self.params, poses)
+        grad = grad_p + np.einsum("nij,ni->nj", Ja, grad_a)  # gradient of V on the loop
+        return like_input(_solve(Ja.transpose(0, 2, 1), grad, single), single)
+
+    # ------------------------------------------------------------------ dynamics
+    def lagrange_terms(self, pose, pose_dot, pose_ddot) -> LagrangeTerms:
+        """Every piece of eqs. (15)-(21) for batched states (see :class:`LagrangeTerms`).
+
+        pose (m, m, rad, m), pose_dot (per s), pose_ddot (per s²): shape (4,) or (N, 4)
+        (always returned batched, (N, …)).
+        """
+        poses, pd, pdd, qa, qad, qadd, single = self._states(pose, pose_dot, pose_ddot, need_ddot=True)
+        n = poses.shape[0]
+        q, qd, qdd = self._columns(poses, qa), self._columns(pd, qad), self._columns(pdd, qadd)
+        p9 = gen.point9_d2(self._axis_distance(poses), q[3] + self.params.l_B5, self._geo)
+        E_leg = [np.broadcast_to(e, (n, 3)) for e in
+                 gen.leg_lagrange(q, qd, qdd, self._leg, self._par, self._cf, p9)]
+        E_pl = gen.platform_lagrange(tuple(poses.T), tuple(pd.T), tuple(pdd.T), self._plat)
+        E = np.empty((n, 8))
+        for j in range(4):
+            E[:, j] = E_leg[j].sum(axis=1) + np.broadcast_to(E_pl[j], n)
+        E[:, 4:7] = E_leg[4]
+        E[:, 7] = E_leg[5].sum(axis=1)
+        # closures (16)-(17): A_ij = ∂s_i/∂q_j
+        A_leg = [np.broadcast_to(a, (n, 3)) for a in gen.leg_closure(q, self._leg, self._par)[1:]]
+        A4 = [np.broadcast_to(a, (n, 1))[:, 0] for a in gen.vertical_closure(q, self._par)[1:]]
+        A = np.zeros((n, 4, 8))
+        for j in range(4):
+            A[:, :3, j] = A_leg[j]
+            A[:, 3, j] = A4[j]
+        idx = np.arange(3)
+        A[:, idx, 4 + idx] = A_leg[4]
+        A[:, :3, 7] = A_leg[5]
+        A[:, 3, 7] = A4[5]
+        # λ from the pose equations (Q_x = Q_y = Q_θ = Q_z = 0), then eqs. (18)-(21)
+        lam = _solve(A[:, :, :4].transpose(0, 2, 1), E[:, :4], single)
+        Q = E[:, 4:] - np.einsum("nij,ni->nj", A[:, :, 4:], lam)
+        qfull = np.column_stack([poses, qa])
+        return LagrangeTerms(qfull, np.column_stack([pd, qad]), np.column_stack([pdd, qadd]), E, A, lam, Q)
+
+    def inverse_dynamics(self, pose, pose_dot, pose_ddot) -> np.ndarray:
+        """Actuator efforts Q_5..Q_8 of eqs. (15)-(21): (N·m, N·m, N·m, N).
+
+        pose (m, m, rad, m), pose_dot (m/s, m/s, rad/s, m/s), pose_ddot (m/s², m/s², rad/s²,
+        m/s²), each (4,) or (N, 4) (0 or None for zero rates); returns (4,) or (N, 4).
+        """
+        single = np.ndim(pose) == 1
+        return like_input(self.lagrange_terms(pose, pose_dot, pose_ddot).efforts, single)
+
+
+def _solve(M: np.ndarray, b: np.ndarray, single: bool) -> np.ndarray:
+    """Batched solve of M x = b, (N, 4, 4) and (N, 4); singular → SingularityError."""
+    try:
+        x = np.linalg.solve(M, b[..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        x = None
+    if x is None or not np.isfinite(x).all():
+        cond = np.linalg.cond(M)
+        i = int(np.argmax(cond))
+        where = "" if single else f" (sample {i})"
+        raise SingularityError(
+            f"singular pose{where}: the closure Jacobian is singular (condition number {cond[i]:.3g}); "
+            f"type-II singularity of the platform", condition=float(cond[i]), index=i)
+    return x
