@@ -64,6 +64,7 @@ class Paminsa:
         self.description: Description = load_description(self.params)
         urdf = self.description.urdf
         self.model = pin.buildModelFromXML(urdf)
+        self.model.gravity.linear = np.array([0.0, 0.0, -self.params.g])  # world z up
         self.visual_model = pin.buildGeomFromUrdfString(self.model, urdf, pin.GeometryType.VISUAL)
         self.collision_model = pin.buildGeomFromUrdfString(self.model, urdf, pin.GeometryType.COLLISION)
         pairs, motors = parse_sidecar(self.description.sidecar)

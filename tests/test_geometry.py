@@ -86,22 +86,20 @@ def test_leg_geometry_identities(params, random_poses):
     assert np.abs(geometry.wrap(g.beta - g.theta - geometry.BETA_OFF)).max() <= 1e-14
 
 
-def test_point9_matches_circle_intersection(params):
-    # the robust form equals the paper's two-circle intersection, on the lower branch
-    X1 = np.array([0.3, 0.25, 0.4])
+def test_point9_is_the_lower_circle_intersection(params):
+    # the robust form is the paper's two-circle intersection, on the lower branch
+    X1 = np.array([0.3, 0.25, 0.4, 0.1, 0.6])
     X4 = -X1 / (params.k - 1)
-    z5 = np.array([-0.3, -0.5, -0.2])
+    z5 = np.array([-0.3, -0.5, -0.2, -0.2, 0.3])
     r9, h9, rho = geometry.point9(params, X1, X4, z5)
     assert np.allclose(rho, np.hypot(X1 - X4, z5), atol=1e-15)
-    for i in range(3):
-        # brute force: the two intersections of the circles, take the lower one
-        c1, c2 = np.array([X4[i], 0.0]), np.array([X1[i], z5[i]])
-        ts = np.linspace(-np.pi, np.pi, 200001)
-        pts = c1 + params.l_B8 * np.column_stack([np.cos(ts), np.sin(ts)])
-        err = np.abs(np.linalg.norm(pts - c2, axis=1) - params.l_B4)
-        lows = pts[err < 1e-4]
-        lowest = lows[np.argmin(lows[:, 1])]
-        assert np.hypot(r9[i] - lowest[0], h9[i] - lowest[1]) < 1e-4
+    assert np.abs(np.hypot(r9 - X4, h9) - params.l_B8).max() <= 1e-14
+    assert np.abs(np.hypot(X1 - r9, z5 - h9) - params.l_B4).max() <= 1e-14
+    # the other intersection is the mirror image of P9 across the line 8 → 5: it is higher
+    d = np.stack([X1 - X4, z5]) / rho
+    w = np.stack([r9 - X4, h9])
+    mirror = 2 * (d * w).sum(axis=0) * d - w
+    assert np.all(h9 < mirror[1] - 1e-3)
 
 
 # ---------------------------------------------------------------------- Jacobian and rates

@@ -36,8 +36,9 @@ class Typo:
 
     ``key``: identifier (pass it in ``typos=`` to keep it as printed); ``where``: place in the
     paper; ``printed`` / ``corrected``: the two readings; ``changes``: the coefficients or terms
-    it alters; ``evaluable``: False when the printed text cannot be evaluated (then the
-    corrected reading is always used); ``spec``: item of the specification §8.
+    it alters; ``evaluable``: False when the printed text cannot be evaluated (the corrected
+    reading is then always used); ``in_printed``: kept by ``corrected=False`` (see
+    :data:`PRINTED`); ``spec``: item of the specification §8.
     """
 
     key: str
@@ -46,51 +47,62 @@ class Typo:
     corrected: str
     changes: tuple[str, ...]
     evaluable: bool
+    in_printed: bool
     spec: str
 
 
 TYPOS: tuple[Typo, ...] = (
     Typo("Mp2_repeated_line", "Appendix 2, M_p2",
-         "the wrapped line '+ (m_B4 + m_B8)/2' is printed twice: read as counted twice, "
-         "g·(… + 2·(m_B4 + m_B8)/2)",
-         "counted once, g·(… + (m_B4 + m_B8)/2)", ("M_p2",), True, "§8.7"),
-    Typo("Mc3_wrapped_line", "Appendix 3, M_c3",
-         "wrapped second line '+ m_B7/(4k²) + m_B8/4' outside the ½(…)",
-         "inside the ½(…)", ("M_c3",), True, "§8.7"),
-    Typo("Mc4_wrapped_line", "Appendix 3, M_c4",
-         "wrapped second line '+ m_B7(k+1)/(2k²(k−1)) − m_B8/(2(k−1))' outside the ½(…)",
-         "inside the ½(…)", ("M_c4",), True, "§8.7"),
+         "the line '+ (m_B4 + m_B8)/2' is printed twice and counted twice: g·(… + 2·(m_B4 + m_B8)/2)",
+         "counted once: g·(… + (m_B4 + m_B8)/2)", ("M_p2",), True, True, "§8.7"),
     Typo("Mc4_m7", "Appendix 3, M_c4", "m7 term m7/(k²(k−1)) inside the ½(…)",
-         "2·m7/(k²(k−1)) inside the ½(…)", ("M_c4",), True, "§8.5"),
-    Typo("eq13_Mc6", "eq. (13)", "M_c6·Ż (linear; changes T only, not the Lagrange equations)",
-         "M_c6·Ż²", ("T_trans: M_c6 term",), True, "§8.4"),
-    Typo("eq14_phi_dot", "eq. (14)", "M_c10·φ̇²", "M_c11·φ̇²", ("T_rot: φ̇² term",), True, "§8.6"),
+         "2·m7/(k²(k−1)) inside the ½(…)", ("M_c4",), True, True, "§8.5"),
+    Typo("eq14_phi_dot", "eq. (14)", "M_c10·φ̇²", "M_c11·φ̇²", ("T_rot: φ̇² term",), True, True, "§8.6"),
     Typo("eq14_signs", "eq. (14)", "− M_c10·sin²ψ_k and − M_c12·sin²φ_k",
-         "+ M_c10·sin²ψ_k and + M_c12·sin²φ_k", ("T_rot: θ̇_k² terms",), True, "§8.6"),
+         "+ M_c10·sin²ψ_k and + M_c12·sin²φ_k", ("T_rot: θ̇_k² terms",), True, True, "§8.6"),
+    Typo("eq13_Mc6", "eq. (13)",
+         "M_c6·Ż, linear (kg·m/s: not an energy; it changes T but not the Lagrange equations); "
+         "opt-in only: the specification's verbatim T (0.581375 J) has M_c6·Ż²",
+         "M_c6·Ż²", ("T_trans: M_c6 term",), True, False, "§8.4"),
+    Typo("Mc3_wrapped_line", "Appendix 3, M_c3",
+         "alternative layout reading: wrapped second line '+ m_B7/(4k²) + m_B8/4' outside the "
+         "½(…); opt-in only: the printed T of the specification reads it inside",
+         "inside the ½(…)", ("M_c3",), True, False, "§8.7"),
+    Typo("Mc4_wrapped_line", "Appendix 3, M_c4",
+         "alternative layout reading: wrapped second line '+ m_B7(k+1)/(2k²(k−1)) − m_B8/(2(k−1))' "
+         "outside the ½(…); opt-in only: the printed T of the specification reads it inside",
+         "inside the ½(…)", ("M_c4",), True, False, "§8.7"),
     Typo("eq17_constants", "eq. (17)", "l_C5k, l_C2 (undefined)", "l_B5, l_B2",
-         ("closure s_4",), False, "§8.2"),
+         ("closure s_4",), False, False, "§8.2"),
     Typo("e31_e32", "Appendix 1", "e_31 = 0, e_32 = R_b", "leg 3: e_13 = 0, e_23 = R_b",
-         ("leg-3 axis",), False, "§8.3"),
+         ("leg-3 axis",), False, False, "§8.3"),
     Typo("appendix4_names", "Appendix 4", "l_B3 = l_C8, l_R5, I_B2^(B8), inertias in kg/m²",
-         "l_B3 = l_B8, l_B5, I_B2, kg·m²", (), False, "§8.1"),
-    Typo("eq7_index", "eq. (7)", "Q_plj^st = 0", "the legs' share vanishes (the platform's is 0 "
-         "by eq. (4))", (), False, "§8.8"),
+         "l_B3 = l_B8, l_B5, I_B2, kg·m²", (), False, False, "§8.1"),
+    Typo("eq7_index", "eq. (7)", "Q_plj^st = 0",
+         "the legs' share vanishes (the platform's is 0 by eq. (4))", (), False, False, "§8.8"),
     Typo("balanced_claim", "text", "gravity torques of M1..M3 cancelled",
-         "the Appendix-4 set is unbalanced (M_p2 = 9.100 N)", (), False, "§8.9"),
+         "the Appendix-4 set is unbalanced (M_p2 = 9.100 N)", (), False, False, "§8.9"),
 )  # fmt: skip
 TYPO_KEYS = tuple(t.key for t in TYPOS)
-#: the typos kept by ``corrected=False``: every evaluable one. With these readings (wrapped
-#: lines outside the ½(…)) the printed T at S = (0.05, −0.03, π/3, −0.3) with pose rates
-#: (0.3, −0.2, 0.5, 0.1) is 0.581375 J (specification §8.6).
-PRINTED = tuple(t.key for t in TYPOS if t.evaluable)
+#: typos that can be kept as printed (``typos=`` accepts any subset)
+EVALUABLE = tuple(t.key for t in TYPOS if t.evaluable)
+#: the typos kept by ``corrected=False``. This is the reading that reproduces the
+#: specification's verbatim T at S = (0.05, −0.03, π/3, −0.3) with pose rates
+#: (0.3, −0.2, 0.5, 0.1): 0.581375 J (§8.6). T at S for other readings, J (tests check them):
+#: PRINTED + eq13_Mc6: 0.596128; + Mc3_wrapped_line: 0.610356; + Mc4_wrapped_line: 0.575488;
+#: + both wrapped lines: 0.604470; + eq13_Mc6 and both wrapped lines: 0.619224 (no reading that
+#: keeps eq13_Mc6 gives 0.581375).
+PRINTED = tuple(t.key for t in TYPOS if t.in_printed)
 
 
 def check_typos(typos: Iterable[str]) -> frozenset[str]:
     """Validate typo keys; only evaluable typos can be kept as printed."""
+    if isinstance(typos, str):
+        typos = (typos,)
     out = frozenset(typos)
-    bad = out - set(PRINTED)
+    bad = out - set(EVALUABLE)
     if bad:
-        raise ValueError(f"unknown or non-evaluable typo key(s) {sorted(bad)}; choose from {list(PRINTED)}")
+        raise ValueError(f"unknown or non-evaluable typo key(s) {sorted(bad)}; choose from {list(EVALUABLE)}")
     return out
 
 
@@ -221,7 +233,7 @@ def typo_effects(params: PaminsaParameters) -> dict[str, dict[str, tuple[float, 
     """
     ref = base_coefficients(params)
     out = {}
-    for key in PRINTED:
+    for key in EVALUABLE:
         alt = base_coefficients(params, {key})
         out[key] = {n: (ref[n], alt[n]) for n in COEFFICIENT_NAMES if alt[n] != ref[n]}
     return out

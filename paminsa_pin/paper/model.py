@@ -68,9 +68,10 @@ class PaperModel:
         self.typos = check_typos(typos if typos is not None else (() if corrected else PRINTED))
         self.corrected = not self.typos
         self._coefs = leg_coefficients(params, self.typos)
-        self._cf = term_weights(self._coefs, self.typos)
+        self._cf = tuple(w[:, None] for w in term_weights(self._coefs, self.typos))
+        # layout: legs along axis 0, samples along axis 1 (arrays (3, N); fast broadcasting)
         e = geometry.axis_points(params)
-        self._leg = (e[:, 0], e[:, 1], geometry.BETA_OFF, geometry.GAMMA)
+        self._leg = tuple(np.ascontiguousarray(a)[:, None] for a in (e[:, 0], e[:, 1], geometry.BETA_OFF, geometry.GAMMA))
         self._par = (params.k, params.R_pl, params.l_B5, params.l_B2)
         self._geo = (params.k, params.l_B4, params.l_B8)
         self._plat = (params.m_pl, params.I_pl, params.g)
@@ -94,14 +95,18 @@ class PaperModel:
 
     # ------------------------------------------------------------------ helpers
     @staticmethod
-    def _columns(poses: np.ndarray, qa: np.ndarray) -> tuple:
-        """Leg coordinate group (x, y, th, z, thk, Z): pose parts (N, 1), θ_k (N, 3), Z (N, 1)."""
-        return (poses[:, 0:1], poses[:, 1:2], poses[:, 2:3], poses[:, 3:4], qa[:, :3], qa[:, 3:4])
+    def _rows(poses: np.ndarray, qa: np.ndarray) -> tuple:
+        """Leg coordinate group (x, y, th, z, thk, Z): pose parts (1, N), θ_k (3, N), Z (1, N)."""
+        p, a = np.ascontiguousarray(poses.T), np.ascontiguousarray(qa.T)
+        return (p[0:1], p[1:2], p[2:3], p[3:4], a[:3], a[3:4])
 
-    def _axis_distance(self, poses: np.ndarray) -> np.ndarray:
-        """X1 = |P5k,xy − e_k|, (N, 3) m (Appendix 1)."""
-        d = geometry.platform_points(self.params, poses)[..., :2] - geometry.axis_points(self.params)[None]
-        return np.hypot(d[..., 0], d[..., 1])
+    def _axis_distance(self, q: tuple) -> np.ndarray:
+        """X1 = |P5k,xy − e_k|, (3, N) m (Appendix 1)."""
+        x, y, th = q[:3]
+        e1, e2, _, gam = self._leg
+        ang = th + gam
+        R = self.params.R_pl
+        return np.hypot(x + R * np.cos(ang) - e1, y + R * np.sin(ang) - e2)
 
     def _states(self, pose, pose_dot, pose_ddot, need_ddot: bool):
         poses, single = as_batch(pose, "pose")
@@ -121,10 +126,10 @@ class PaperModel:
         """
         poses, single = as_batch(pose, "pose")
         g = geometry.leg_geometry(self.params, poses, single=single)
-        q = self._columns(poses, np.column_stack([g.theta, g.Z]))
-        p9 = gen.point9_d1(g.X1, g.z5, self._geo)
-        V = gen.leg_potential(q, self._leg, self._par, self._cf, p9)[0].sum(axis=1)
-        V = V + gen.platform_energy(tuple(poses.T), tuple(np.zeros((4, 1))), self._plat)[1]
+        q = self._rows(poses, np.column_stack([g.theta, g.Z]))
+        p9 = gen.point9_d1(np.ascontiguousarray(g.X1.T), q[3] + self.params.l_B5, self._geo)
+        V = gen.leg_potential(q, self._leg, self._par, self._cf, p9)[0].sum(axis=0)
+        V = V + gen.platform_energy(q[:4], (0.0,) * 4, self._plat)[1][0]
         return like_input(V, single)
 
     def kinetic_energy(self, pose, pose_dot) -> np.ndarray:
@@ -134,32 +139,32 @@ class PaperModel:
         returns () or (N,).
         """
         poses, pd, _, qa, qad, _, single = self._states(pose, pose_dot, None, need_ddot=False)
-        q, qd = self._columns(poses, qa), self._columns(pd, qad)
-        p9 = gen.point9_d1(self._axis_distance(poses), q[3] + self.params.l_B5, self._geo)
-        T = gen.leg_kinetic(q, qd, self._leg, self._par, self._cf, p9)[0].sum(axis=1)
-        T = T + gen.platform_energy(tuple(poses.T), tuple(pd.T), self._plat)[0]
+        q, qd = self._rows(poses, qa), self._rows(pd, qad)
+        p9 = gen.point9_d1(self._axis_distance(q), q[3] + self.params.l_B5, self._geo)
+        T = gen.leg_kinetic(q, qd, self._leg, self._par, self._cf, p9)[0].sum(axis=0)
+        T = T + gen.platform_energy(q[:4], qd[:4], self._plat)[0][0]
         return like_input(T, single)
 
     # ------------------------------------------------------------------ statics
     def static_torques(self, pose) -> np.ndarray:
         """Holding efforts τ_st = ∂V/∂q_a along the closed loop: (N·m, N·m, N·m, N).
 
-        τ = J_a^{-T} ∇_p V with V(p) the potential on the loop (Z = Z(z)) and
+        τ = J_a^{-T} ∇_p V with V(p) the potential on the loop (q_a = q_a(p)) and
         J_a = ∂q_a/∂p (geometry.actuation_jacobian); equals the static limit of eqs. (18)-(21).
         pose shape (4,) or (N, 4); returns (4,) or (N, 4).
         """
         poses, single = as_batch(pose, "pose")
         g = geometry.leg_geometry(self.params, poses, single=single)
         n = poses.shape[0]
-        q = self._columns(poses, np.column_stack([g.theta, g.Z]))
-        p9 = gen.point9_d1(g.X1, g.z5, self._geo)
-        dV = [np.broadcast_to(v, (n, 3)) for v in
+        q = self._rows(poses, np.column_stack([g.theta, g.Z]))
+        p9 = gen.point9_d1(np.ascontiguousarray(g.X1.T), q[3] + self.params.l_B5, self._geo)
+        dV = [np.broadcast_to(v, (3, n)) for v in
               gen.leg_potential_gradient(q, self._leg, self._par, self._cf, p9)]
-        dVp = gen.platform_potential_gradient(tuple(poses.T), self._plat)
-        grad_p = np.column_stack([dV[j].sum(axis=1) + np.broadcast_to(dVp[j], n) for j in range(4)])
-        grad_a = np.column_stack([dV[4], dV[5].sum(axis=1)])  # ∂V/∂q_a at fixed pose
+        dVp = gen.platform_potential_gradient(q[:4], self._plat)
+        grad_p = np.column_stack([dV[j].sum(axis=0) + np.broadcast_to(dVp[j], (1, n))[0] for j in range(4)])
+        grad_a = np.column_stack([dV[4].T, dV[5].sum(axis=0)])  # ∂V/∂q_a at fixed pose
         Ja = geometry.actuation_jacobian(self.params, poses)
-        grad = grad_p + np.einsum("nij,ni->nj", Ja, grad_a)  # gradient of V on the loop
+        grad = grad_p + np.einsum("nij,ni->nj", Ja, grad_a)  # gradient of V(p) on the loop
         return like_input(_solve(Ja.transpose(0, 2, 1), grad, single), single)
 
     # ------------------------------------------------------------------ dynamics
@@ -171,19 +176,19 @@ class PaperModel:
         """
         poses, pd, pdd, qa, qad, qadd, single = self._states(pose, pose_dot, pose_ddot, need_ddot=True)
         n = poses.shape[0]
-        q, qd, qdd = self._columns(poses, qa), self._columns(pd, qad), self._columns(pdd, qadd)
-        p9 = gen.point9_d2(self._axis_distance(poses), q[3] + self.params.l_B5, self._geo)
-        E_leg = [np.broadcast_to(e, (n, 3)) for e in
+        q, qd, qdd = self._rows(poses, qa), self._rows(pd, qad), self._rows(pdd, qadd)
+        p9 = gen.point9_d2(self._axis_distance(q), q[3] + self.params.l_B5, self._geo)
+        E_leg = [np.broadcast_to(e, (3, n)) for e in
                  gen.leg_lagrange(q, qd, qdd, self._leg, self._par, self._cf, p9)]
-        E_pl = gen.platform_lagrange(tuple(poses.T), tuple(pd.T), tuple(pdd.T), self._plat)
+        E_pl = gen.platform_lagrange(q[:4], qd[:4], qdd[:4], self._plat)
         E = np.empty((n, 8))
         for j in range(4):
-            E[:, j] = E_leg[j].sum(axis=1) + np.broadcast_to(E_pl[j], n)
-        E[:, 4:7] = E_leg[4]
-        E[:, 7] = E_leg[5].sum(axis=1)
+            E[:, j] = E_leg[j].sum(axis=0) + np.broadcast_to(E_pl[j], (1, n))[0]
+        E[:, 4:7] = E_leg[4].T
+        E[:, 7] = E_leg[5].sum(axis=0)
         # closures (16)-(17): A_ij = ∂s_i/∂q_j
-        A_leg = [np.broadcast_to(a, (n, 3)) for a in gen.leg_closure(q, self._leg, self._par)[1:]]
-        A4 = [np.broadcast_to(a, (n, 1))[:, 0] for a in gen.vertical_closure(q, self._par)[1:]]
+        A_leg = [np.broadcast_to(a, (3, n)).T for a in gen.leg_closure(q, self._leg, self._par)[1:]]
+        A4 = [np.broadcast_to(a, (1, n))[0] for a in gen.vertical_closure(q, self._par)[1:]]
         A = np.zeros((n, 4, 8))
         for j in range(4):
             A[:, :3, j] = A_leg[j]
@@ -195,8 +200,8 @@ class PaperModel:
         # λ from the pose equations (Q_x = Q_y = Q_θ = Q_z = 0), then eqs. (18)-(21)
         lam = _solve(A[:, :, :4].transpose(0, 2, 1), E[:, :4], single)
         Q = E[:, 4:] - np.einsum("nij,ni->nj", A[:, :, 4:], lam)
-        qfull = np.column_stack([poses, qa])
-        return LagrangeTerms(qfull, np.column_stack([pd, qad]), np.column_stack([pdd, qadd]), E, A, lam, Q)
+        return LagrangeTerms(np.column_stack([poses, qa]), np.column_stack([pd, qad]),
+                             np.column_stack([pdd, qadd]), E, A, lam, Q)
 
     def inverse_dynamics(self, pose, pose_dot, pose_ddot) -> np.ndarray:
         """Actuator efforts Q_5..Q_8 of eqs. (15)-(21): (N·m, N·m, N·m, N).
