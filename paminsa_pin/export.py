@@ -134,7 +134,8 @@ def _f(x: float) -> str:
     x = float(x)
     if x == 0.0:
         return "0"
-    return repr(x)
+    r = repr(x)
+    return r[:-2] if r.endswith(".0") else r
 
 
 def _vec(v) -> str:
@@ -348,7 +349,7 @@ def _layout(robot: Paminsa, gauge: float) -> tuple[_Body, dict, dict]:
 def _geom_xml(g, M: pin.SE3) -> str:
     geo = g.geometry
     kind = type(geo).__name__
-    rgba = np.clip(np.asarray(g.meshColor, dtype=float), 0.0, 1.0)
+    rgba = np.round(np.clip(np.asarray(g.meshColor, dtype=float), 0.0, 1.0), 4)
     common = f'name={quoteattr(g.name)}{_pose_attrs(M)} rgba="{_vec(rgba)}" group="1"'
     if kind == "Box":
         return f'<geom {common} type="box" size="{_vec(geo.halfSide)}"/>'
@@ -363,7 +364,7 @@ def _geom_xml(g, M: pin.SE3) -> str:
 
 def _inertial_xml(I: pin.Inertia) -> str:
     c = I.inertia
-    pos = f' pos="{_vec(I.lever)}"' if np.any(I.lever) else ""
+    pos = f' pos="{_vec(I.lever)}"'  # required by MuJoCo
     off = np.array([c[0, 1], c[0, 2], c[1, 2]])
     if not np.any(off):
         rot = f'diaginertia="{_vec(np.diag(c))}"'

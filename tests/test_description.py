@@ -52,6 +52,9 @@ def test_committed_urdf_is_up_to_date():
     built = build_description(PaminsaParameters.paper())
     assert built.urdf == PAPER_URDF.read_text(), "urdf/paminsa.urdf is stale: regenerate it (paminsa urdf)"
     assert built.sidecar == PAPER_SIDECAR.read_text(), "urdf/paminsa.yaml is stale: regenerate it"
+    # the comparison sees any change of the paper's parameters
+    assert build_description(PaminsaParameters(m_pl=2.302)).urdf != built.urdf
+    assert build_description(PaminsaParameters(I_B7_XX=7e-4)).urdf != built.urdf
 
 
 def test_load_description_uses_committed_files():

@@ -6,8 +6,20 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import H0, POSE_RATES, S, WIDE_BOX, angle_error, poses_in, qa_error, random_rates
-from hypothesis import HealthCheck, given, settings
+from conftest import (
+    H0,
+    POSE_RATES,
+    S,
+    WIDE_BOX,
+    angle_error,
+    leg_distances,
+    pose_rates,
+    poses_in,
+    qa_error,
+    random_rates,
+    regular_pose,
+)
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from paminsa_pin import closures, geometry, kinematics
@@ -351,7 +363,7 @@ def _finite_or_paminsa_error(f, *args, **kwargs):
     return out
 
 
-@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(pose=poses_in(WIDE_BOX), rate=st.tuples(*(st.floats(-2, 2) for _ in range(4))))
 def test_no_nan_anywhere(robot, params, pose, rate):
     rate = np.array(rate)
@@ -374,6 +386,22 @@ def test_forward_geometry_of_any_actuated_coordinates(robot, qa):
     if out is not None:
         assert qa_error(robot.inverse_geometry(out), qa).max() <= 1e-9
         assert np.abs(closures.residual(robot, robot.configuration(out))).max() <= 1e-12
+
+
+@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(pose=regular_pose, rate=pose_rates)
+def test_regular_pose_property(robot, params, pose, rate):
+    x1, rho = leg_distances(params, pose[None])
+    lo, hi = params.rho_range
+    assume(x1.min() >= 0.05 and lo * (1 + 1e-6) < rho.min() and rho.max() < hi * (1 - 1e-6))
+    assume(np.linalg.cond(geometry.actuation_jacobian(params, pose[None])[0, :3, :3]) <= 1e3)
+    qa = robot.inverse_geometry(pose)
+    assert angle_error(robot.forward_geometry(qa, near=pose), pose).max() <= 1e-10
+    q, v, a = robot.state(pose, rate, -rate)
+    assert np.abs(closures.residual(robot, q)).max() <= 1e-12
+    J = closures.closure_jacobian(robot, q)
+    assert np.abs(J @ v).max() <= 1e-12
+    assert np.abs(J @ a + closures.drift(robot, q, v)).max() <= 1e-10
 
 
 # ---------------------------------------------------------------------- batches

@@ -29,7 +29,7 @@ def test_paper_values():
     for name, value in PAPER.items():
         assert getattr(p, name) == value, name
     assert p.counterweights == (None, None, None)
-    assert not p.is_balanced
+    assert p.counterweight_mass == 0.0
 
 
 def test_derived_lengths():
@@ -53,9 +53,9 @@ def test_immutable_and_replace():
         p.replace(m_pl=0.0)
 
 
-def test_balanced_flag():
-    assert PaminsaParameters(counterweights=BALANCED).is_balanced
-    assert not PaminsaParameters(counterweights=(BALANCED[0], None, BALANCED[2])).is_balanced
+def test_counterweight_mass():
+    assert PaminsaParameters(counterweights=BALANCED).counterweight_mass == pytest.approx(2.783 + 2.0506 + 3.8962, abs=1e-12)
+    assert PaminsaParameters(counterweights=(BALANCED[0], None, None)).counterweight_mass == 2.783
 
 
 # ---------------------------------------------------------------------- TOML

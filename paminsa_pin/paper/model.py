@@ -72,8 +72,7 @@ class PaperModel:
         # layout: legs along axis 0, samples along axis 1 (arrays (3, N); fast broadcasting)
         e = geometry.axis_points(params)
         self._leg = tuple(np.ascontiguousarray(a)[:, None] for a in (e[:, 0], e[:, 1], geometry.BETA_OFF, geometry.GAMMA))
-        self._par = (params.k, params.R_pl, params.l_B5, params.l_B2)
-        self._geo = (params.k, params.l_B4, params.l_B8)
+        self._par = (params.k, params.R_pl, params.l_B5, params.l_B2, params.l_B4, params.l_B8)
         self._plat = (params.m_pl, params.I_pl, params.g)
 
     def __repr__(self) -> str:
@@ -100,14 +99,6 @@ class PaperModel:
         p, a = np.ascontiguousarray(poses.T), np.ascontiguousarray(qa.T)
         return (p[0:1], p[1:2], p[2:3], p[3:4], a[:3], a[3:4])
 
-    def _axis_distance(self, q: tuple) -> np.ndarray:
-        """X1 = |P5k,xy − e_k|, (3, N) m (Appendix 1)."""
-        x, y, th = q[:3]
-        e1, e2, _, gam = self._leg
-        ang = th + gam
-        R = self.params.R_pl
-        return np.hypot(x + R * np.cos(ang) - e1, y + R * np.sin(ang) - e2)
-
     def _states(self, pose, pose_dot, pose_ddot, need_ddot: bool):
         poses, single = as_batch(pose, "pose")
         n = poses.shape[0]
@@ -127,8 +118,7 @@ class PaperModel:
         poses, single = as_batch(pose, "pose")
         g = geometry.leg_geometry(self.params, poses, single=single)
         q = self._rows(poses, np.column_stack([g.theta, g.Z]))
-        p9 = gen.point9_d1(np.ascontiguousarray(g.X1.T), q[3] + self.params.l_B5, self._geo)
-        V = gen.leg_potential(q, self._leg, self._par, self._cf, p9)[0].sum(axis=0)
+        V = gen.leg_potential(q, self._leg, self._par, self._cf)[0].sum(axis=0)
         V = V + gen.platform_energy(q[:4], (0.0,) * 4, self._plat)[1][0]
         return like_input(V, single)
 
@@ -140,8 +130,7 @@ class PaperModel:
         """
         poses, pd, _, qa, qad, _, single = self._states(pose, pose_dot, None, need_ddot=False)
         q, qd = self._rows(poses, qa), self._rows(pd, qad)
-        p9 = gen.point9_d1(self._axis_distance(q), q[3] + self.params.l_B5, self._geo)
-        T = gen.leg_kinetic(q, qd, self._leg, self._par, self._cf, p9)[0].sum(axis=0)
+        T = gen.leg_kinetic(q, qd, self._leg, self._par, self._cf)[0].sum(axis=0)
         T = T + gen.platform_energy(q[:4], qd[:4], self._plat)[0][0]
         return like_input(T, single)
 
@@ -157,9 +146,7 @@ class PaperModel:
         g = geometry.leg_geometry(self.params, poses, single=single)
         n = poses.shape[0]
         q = self._rows(poses, np.column_stack([g.theta, g.Z]))
-        p9 = gen.point9_d1(np.ascontiguousarray(g.X1.T), q[3] + self.params.l_B5, self._geo)
-        dV = [np.broadcast_to(v, (3, n)) for v in
-              gen.leg_potential_gradient(q, self._leg, self._par, self._cf, p9)]
+        dV = [np.broadcast_to(v, (3, n)) for v in gen.leg_potential_gradient(q, self._leg, self._par, self._cf)]
         dVp = gen.platform_potential_gradient(q[:4], self._plat)
         grad_p = np.column_stack([dV[j].sum(axis=0) + np.broadcast_to(dVp[j], (1, n))[0] for j in range(4)])
         grad_a = np.column_stack([dV[4].T, dV[5].sum(axis=0)])  # ∂V/∂q_a at fixed pose
@@ -177,9 +164,7 @@ class PaperModel:
         poses, pd, pdd, qa, qad, qadd, single = self._states(pose, pose_dot, pose_ddot, need_ddot=True)
         n = poses.shape[0]
         q, qd, qdd = self._rows(poses, qa), self._rows(pd, qad), self._rows(pdd, qadd)
-        p9 = gen.point9_d2(self._axis_distance(q), q[3] + self.params.l_B5, self._geo)
-        E_leg = [np.broadcast_to(e, (3, n)) for e in
-                 gen.leg_lagrange(q, qd, qdd, self._leg, self._par, self._cf, p9)]
+        E_leg = [np.broadcast_to(e, (3, n)) for e in gen.leg_lagrange(q, qd, qdd, self._leg, self._par, self._cf)]
         E_pl = gen.platform_lagrange(q[:4], qd[:4], qdd[:4], self._plat)
         E = np.empty((n, 8))
         for j in range(4):

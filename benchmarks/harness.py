@@ -1,0 +1,421 @@
+"""Benchmark harness of paminsa_pin: medians of time.perf_counter, every figure a ratio.
+
+Every item is measured in the same process as its baseline (one bare ``pin.rnea`` or
+``pin.computeGeneralizedGravity`` on the PAMINSA tree, or the analytic route for the naive
+finite-difference baselines), so the ratios do not depend on the machine's absolute speed.
+
+Each item is a dict ``{name, value, unit, ratio, ratio_of, target, met, ...}``: ``ratio`` is the
+figure compared with ``target`` (a string such as ``"<= 10"``; ``None`` for context items,
+then ``met`` is ``None`` too) unless ``target_on`` says the target is on ``value``.
+"""
+
+from __future__ import annotations
+
+import datetime
+import math
+import os
+import platform
+import resource
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+
+# ---------------------------------------------------------------------------- timing
+def median_time(fn, *, repeat: int = 7, number: int = 1, warmup: int = 1) -> float:
+    """Median over ``repeat`` runs of the wall time of ``number`` calls of fn, per call (s)."""
+    for _ in range(warmup):
+        fn()
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        for _ in range(number):
+            fn()
+        times.append((time.perf_counter() - t0) / number)
+    return statistics.median(times)
+
+
+def calibrated_number(fn, target_s: float = 0.02) -> int:
+    """Calls of fn per timing run so one run lasts about ``target_s``."""
+    t0 = time.perf_counter()
+    fn()
+    dt = max(time.perf_counter() - t0, 1e-7)
+    return max(1, int(target_s / dt))
+
+
+def micro(fn, *, repeat: int = 7, target_s: float = 0.02) -> float:
+    """Median per-call time (s) of a fast function, with a calibrated inner loop."""
+    for _ in range(50):
+        fn()
+    return median_time(fn, repeat=repeat, number=calibrated_number(fn, target_s), warmup=0)
+
+
+# ---------------------------------------------------------------------------- machine
+def cpu_model() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.lower().startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def machine() -> dict:
+    import scipy
+
+    return {
+        "platform": platform.platform(),
+        "cpu": cpu_model(),
+        "cores": os.cpu_count(),
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+        "pinocchio": pin.__version__,
+        "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+    }
+
+
+# ---------------------------------------------------------------------------- helpers
+def _check(ratio_or_value: float, target: str | None):
+    if target is None:
+        return None
+    op, bound = target.split()
+    bound = float(bound)
+    return {"<=": ratio_or_value <= bound, "<": ratio_or_value < bound,
+            ">=": ratio_or_value >= bound, ">": ratio_or_value > bound}[op]
+
+
+def item(name, value, unit, ratio, ratio_of, target=None, *, target_on="ratio", **extra) -> dict:
+    checked = ratio if target_on == "ratio" else value
+    return {"name": name, "value": float(value), "unit": unit, "ratio": float(ratio), "ratio_of": ratio_of,
+            "target": target, "target_on": target_on if target else None,
+            "met": _check(checked, target), **extra}
+
+
+class Context:
+    """The robot, its baselines and the shared inputs, built once."""
+
+    def __init__(self, quick: bool):
+        from paminsa_pin import trajectory
+        from paminsa_pin.model import NOMINAL_POSE, Paminsa
+
+        self.quick = quick
+        self.rep = 3 if quick else 7
+        self.robot = Paminsa()
+        self.traj = trajectory.paper_like(self.robot.params)
+        self.q0 = self.robot.configuration(NOMINAL_POSE)
+        m = self.robot.model
+        d = m.createData()
+        rng = np.random.default_rng(0)
+        v, a = rng.standard_normal(m.nv), rng.standard_normal(m.nv)
+        q = self.q0
+        self.rnea = micro(lambda: pin.rnea(m, d, q, v, a), repeat=self.rep)
+        self.gravity = micro(lambda: pin.computeGeneralizedGravity(m, d, q), repeat=self.rep)
+        self.poses = regular_poses(self.robot, 200 if quick else 1000)
+
+
+def regular_poses(robot, n: int, seed: int = 1) -> np.ndarray:
+    """n regular poses of the test region |x|, |y| ≤ 0.15 m, |θ| ≤ 60°, z ∈ [−0.7, −0.2] m."""
+    from paminsa_pin.geometry import actuation_jacobian, regular_mask
+
+    rng = np.random.default_rng(seed)
+    lo = np.array([-0.15, -0.15, -np.pi / 3, -0.65])
+    hi = np.array([0.15, 0.15, np.pi / 3, -0.25])
+    p = lo + (hi - lo) * rng.random((4 * n, 4))
+    ok = regular_mask(robot.params, p, 1e3)
+    p = p[ok]
+    ok = np.abs(np.linalg.det(actuation_jacobian(robot.params, p)[:, :3, :3])) > 0
+    return p[ok][:n]
+
+
+# ---------------------------------------------------------------------------- items
+def bench_inverse_dynamics(c: Context) -> list[dict]:
+    tr, r = c.traj, c.robot
+    n = len(tr) if not c.quick else 300
+    p, pd, pdd = tr.pose[:n], tr.pose_dot[:n], tr.pose_ddot[:n]
+    t = median_time(lambda: r.inverse_dynamics(p, pd, pdd), repeat=c.rep) / n
+    return [item("closed-loop inverse dynamics per sample", t * 1e6, "us", t / c.rnea, "bare pin.rnea",
+                 "<= 10", samples=n)]
+
+
+def bench_statics(c: Context) -> list[dict]:
+    from paminsa_pin import maps
+
+    r = c.robot
+    n = c.poses.shape[0]
+    t = median_time(lambda: r.static_torques(c.poses), repeat=c.rep) / n
+    out = [item("static efforts per pose", t * 1e6, "us", t / c.gravity, "bare pin.computeGeneralizedGravity",
+                "<= 10", poses=n)]
+    res = 60 if c.quick else 200
+    t0 = time.perf_counter()
+    tm = maps.static_torque_map(resolution=res, robot=None, progress=False)
+    wall = time.perf_counter() - t0
+    nvalid = int(tm.valid.sum())
+    out.append(item(f"Fig.-3 torque map {res}x{res} end to end", wall, "s",
+                    wall / max(nvalid, 1) / c.gravity, "bare pin.computeGeneralizedGravity (per valid pose)",
+                    None, valid_poses=nvalid, per_pose_us=wall / max(nvalid, 1) * 1e6))
+    return out
+
+
+def bench_paper(c: Context) -> list[dict]:
+    from paminsa_pin.paper.model import PaperModel
+    from paminsa_pin.trajectory import paper_like
+
+    pm = PaperModel(c.robot.params)
+    n = 2000 if c.quick else 10_000
+    tr = paper_like(c.robot.params, rate=n / 1.7784)
+    p, pd, pdd = tr.pose[:n], tr.pose_dot[:n], tr.pose_ddot[:n]
+    n = p.shape[0]
+    t = median_time(lambda: pm.inverse_dynamics(p, pd, pdd), repeat=c.rep) / n
+    return [item("paper model inverse dynamics per sample (vectorized)", t * 1e6, "us", t / c.rnea,
+                 "bare pin.rnea", "< 1", samples=n)]
+
+
+def bench_inverse_geometry(c: Context) -> list[dict]:
+    from paminsa_pin.geometry import inverse_geometry
+
+    n = 10_000 if c.quick else 100_000
+    reps = int(math.ceil(n / c.poses.shape[0]))
+    p = np.tile(c.poses, (reps, 1))[:n]
+    t = median_time(lambda: inverse_geometry(c.robot.params, p), repeat=c.rep) / n
+    return [item("inverse geometry (vectorized)", 1.0 / t, "poses/s", t / c.rnea, "bare pin.rnea (time per pose)",
+                 ">= 1e6", target_on="value", poses=n)]
+
+
+def bench_simulation(c: Context) -> list[dict]:
+    from paminsa_pin.simulation import simulate
+
+    r, tr = c.robot, c.traj
+    duration = 0.1 if c.quick else 0.5
+    dt = 1e-3
+    tau = r.inverse_dynamics(tr.pose, tr.pose_dot, tr.pose_ddot)
+    q, v, _ = r.state(tr.pose[0], tr.pose_dot[0])
+    run = lambda: simulate(r, tau, (q, v), duration, dt, effort_times=tr.t)  # noqa: E731
+    wall = median_time(run, repeat=1 if c.quick else 3, warmup=1 if not c.quick else 0)
+    steps = int(round(duration / dt))
+    return [item("forward simulation speed (RK4, dt = 1 ms)", duration / wall, "sim s / wall s",
+                 wall / steps / c.rnea, "bare pin.rnea (wall time per RK4 step)", ">= 5", target_on="value",
+                 simulated_s=duration, wall_s=wall)]
+
+
+def erd_robots_dir() -> Path | None:
+    import site
+
+    for sp in site.getsitepackages() + [site.getusersitepackages()]:
+        d = Path(sp) / "cmeel.prefix" / "share" / "example-robot-data" / "robots"
+        if d.is_dir():
+            return d
+    return None
+
+
+ERD = {  # name: (urdf path below robots/, free flyer)
+    "ur5": ("ur_description/urdf/ur5_robot.urdf", False),
+    "solo12": ("solo_description/robots/solo12.urdf", True),
+    "talos": ("talos_data/robots/talos_reduced.urdf", True),
+}
+
+
+def load_erd(name: str) -> pin.Model:
+    try:
+        import example_robot_data as erd  # the loaders (example-robot-data-loaders)
+
+        return erd.load(name).model
+    except Exception:
+        root = erd_robots_dir()
+        if root is None:
+            raise FileNotFoundError("example-robot-data robot files not found")
+        path, ff = ERD[name]
+        return pin.buildModelFromUrdf(str(root / path), pin.JointModelFreeFlyer()) if ff else \
+            pin.buildModelFromUrdf(str(root / path))
+
+
+def bench_context(c: Context) -> list[dict]:
+    out = [item("bare pin.rnea, PAMINSA tree", c.rnea * 1e6, "us", 1.0, "PAMINSA tree rnea", None,
+                nv=c.robot.nv)]
+    for name in ERD:
+        try:
+            m = load_erd(name)
+        except Exception as exc:  # noqa: BLE001 -- context only
+            out.append({"name": f"bare pin.rnea, {name}", "skipped": str(exc)})
+            continue
+        d = m.createData()
+        q = pin.neutral(m)
+        rng = np.random.default_rng(0)
+        v, a = rng.standard_normal(m.nv), rng.standard_normal(m.nv)
+        t = micro(lambda: pin.rnea(m, d, q, v, a), repeat=c.rep)
+        out.append(item(f"bare pin.rnea, {name}", t * 1e6, "us", t / c.rnea, "PAMINSA tree rnea", None, nv=m.nv))
+    return out
+
+
+# ----------------------------------------------------------- naive finite-difference baselines
+def naive_static(robot, pose: np.ndarray, h: float = 1e-6) -> np.ndarray:
+    """τ = J_a^{-T} ∇_p V with ∇_p V by central differences of Pinocchio's potential energy."""
+    from paminsa_pin.geometry import actuation_jacobian
+
+    m, d = robot.model, robot.model.createData()
+    grad = np.empty(4)
+    for j in range(4):
+        e = np.zeros(4)
+        e[j] = h
+        vp = pin.computePotentialEnergy(m, d, robot.configuration(pose + e))
+        vm = pin.computePotentialEnergy(m, d, robot.configuration(pose - e))
+        grad[j] = (vp - vm) / (2 * h)
+    Ja = actuation_jacobian(robot.params, pose[None])[0]
+    return np.linalg.solve(Ja.T, grad)
+
+
+def _kinetic(robot, d, p, pd) -> float:
+    q, v, _ = robot.state(p, pd)
+    M = pin.crba(robot.model, d, q)
+    M = np.triu(M) + np.triu(M, 1).T
+    return 0.5 * v @ M @ v
+
+
+def _dL_dpd(robot, d, p, pd, h) -> np.ndarray:
+    g = np.empty(4)
+    for j in range(4):
+        e = np.zeros(4)
+        e[j] = h
+        g[j] = (_kinetic(robot, d, p, pd + e) - _kinetic(robot, d, p, pd - e)) / (2 * h)
+    return g
+
+
+def naive_dynamics(robot, p, pd, pdd, h: float = 1e-5) -> np.ndarray:
+    """τ = J_a^{-T} (d/dt ∂L/∂ṗ − ∂L/∂p) of the reduced Lagrangian L(p, ṗ) = T − V, all by
+    central differences (d/dt along the motion: a directional difference in (p, ṗ))."""
+    from paminsa_pin.geometry import actuation_jacobian
+
+    m, d = robot.model, robot.model.createData()
+    ddt = (_dL_dpd(robot, d, p + h * pd, pd + h * pdd, h) - _dL_dpd(robot, d, p - h * pd, pd - h * pdd, h)) / (2 * h)
+    dLdp = np.empty(4)
+    for j in range(4):
+        e = np.zeros(4)
+        e[j] = h
+        lp = _kinetic(robot, d, p + e, pd) - pin.computePotentialEnergy(m, d, robot.configuration(p + e))
+        lm = _kinetic(robot, d, p - e, pd) - pin.computePotentialEnergy(m, d, robot.configuration(p - e))
+        dLdp[j] = (lp - lm) / (2 * h)
+    Ja = actuation_jacobian(robot.params, p[None])[0]
+    return np.linalg.solve(Ja.T, ddt - dLdp)
+
+
+def bench_naive(c: Context) -> list[dict]:
+    r, tr = c.robot, c.traj
+    n = 5 if c.quick else 20
+    poses = c.poses[:n]
+    t_an = median_time(lambda: r.static_torques(poses), repeat=c.rep) / n
+    t_fd = median_time(lambda: [naive_static(r, p) for p in poses], repeat=1 if c.quick else 3) / n
+    err_s = float(np.max(np.abs(np.array([naive_static(r, p) for p in poses]) - r.static_torques(poses))))
+    idx = np.linspace(0, len(tr) - 1, n + 2).astype(int)[1:-1]
+    p, pd, pdd = tr.pose[idx], tr.pose_dot[idx], tr.pose_ddot[idx]
+    t_an_d = median_time(lambda: r.inverse_dynamics(p, pd, pdd), repeat=c.rep) / n
+    fd = lambda: np.array([naive_dynamics(r, *x) for x in zip(p, pd, pdd)])  # noqa: E731
+    t_fd_d = median_time(fd, repeat=1, warmup=0) / n
+    err_d = float(np.max(np.abs(fd() - r.inverse_dynamics(p, pd, pdd)))) if not c.quick else None
+    return [
+        item("naive statics: central differences of V (slowdown)", t_fd * 1e6, "us", t_fd / t_an,
+             "analytic static_torques per pose", None, poses=n, max_abs_diff=err_s),
+        item("naive dynamics: differences of the reduced Lagrangian (slowdown)", t_fd_d * 1e6, "us",
+             t_fd_d / t_an_d, "analytic inverse_dynamics per sample", None, samples=n, max_abs_diff=err_d),
+    ]
+
+
+def bench_memory(c: Context) -> list[dict]:
+    exe = shutil.which("paminsa")
+    cmd = [exe] if exe else [sys.executable, "-m", "paminsa_pin.cli"]
+    with tempfile.TemporaryDirectory() as tmp:
+        args = cmd + ["report", "--out", str(Path(tmp) / "report")]
+        t0 = time.perf_counter()
+        if shutil.which("time") or Path("/usr/bin/time").exists():
+            p = subprocess.run(["/usr/bin/time", "-v", *args], capture_output=True, text=True)
+            line = [x for x in p.stderr.splitlines() if "Maximum resident set size" in x]
+            kb = float(line[-1].split(":")[1]) if line else float("nan")
+            how = "/usr/bin/time -v"
+        else:
+            p = subprocess.run(args, capture_output=True, text=True)
+            kb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+            how = "getrusage(RUSAGE_CHILDREN)"
+        wall = time.perf_counter() - t0
+    if p.returncode != 0:
+        return [{"name": "peak memory of paminsa report", "skipped": f"exit {p.returncode}: {p.stderr[-500:]}"}]
+    mb = kb / 1024
+    base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    return [item("peak memory of `paminsa report`", mb, "MB", mb / base, "peak RSS of this benchmark process",
+                 None, **extra)]
+
+
+ITEMS = [
+    ("inverse_dynamics", bench_inverse_dynamics),
+    ("statics", bench_statics),
+    ("paper_model", bench_paper),
+    ("inverse_geometry", bench_inverse_geometry),
+    ("simulation", bench_simulation),
+    ("context", bench_context),
+    ("naive", bench_naive),
+    ("memory", bench_memory),
+]
+
+
+def run(quick: bool = False, skip=(), log=print) -> dict:
+    t0 = time.perf_counter()
+    c = Context(quick)
+    items = []
+    for key, fn in ITEMS:
+        if key in skip or (quick and key == "memory"):
+            continue
+        t1 = time.perf_counter()
+        new = fn(c)
+        for it in new:
+            it["group"] = key
+        items += new
+        log(f"  {key}: {time.perf_counter() - t1:.1f} s")
+    return {
+        "machine": machine(),
+        "quick": quick,
+        "baselines": {"rnea_us": c.rnea * 1e6, "generalized_gravity_us": c.gravity * 1e6},
+        "items": items,
+        "wall_s": time.perf_counter() - t0,
+    }
+
+
+def _fmt(x) -> str:
+    if x is None:
+        return "–"
+    if isinstance(x, bool):
+        return "yes" if x else "**no**"
+    if isinstance(x, float):
+        return f"{x:.3g}" if abs(x) < 1e5 else f"{x:.3e}"
+    return str(x)
+
+
+def markdown(res: dict) -> str:
+    m = res["machine"]
+    lines = [
+        "# paminsa_pin benchmarks",
+        "",
+        f"{m['cpu']}, {m['cores']} cores, {m['platform']}; Python {m['python']}, numpy {m['numpy']}, "
+        f"pinocchio {m['pinocchio']}; {m['date']}{' (quick mode)' if res['quick'] else ''}.",
+        f"Baselines: bare `pin.rnea` {res['baselines']['rnea_us']:.2f} µs, "
+        f"`computeGeneralizedGravity` {res['baselines']['generalized_gravity_us']:.2f} µs (medians).",
+        "",
+        "| item | value | unit | ratio | ratio of | target | met |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for it in res["items"]:
+        if "skipped" in it:
+            lines.append(f"| {it['name']} | skipped | | | {it['skipped'][:60]} | | |")
+            continue
+        if it.get("exit_code"):
+            it = {**it, "name": f"{it['name']} (exit {it['exit_code']}: {it.get('error', '')[:60]})"}
+        tgt = "–" if it["target"] is None else f"{'ratio' if it['target_on'] == 'ratio' else 'value'} {it['target']}"
+        lines.append(f"| {it['name']} | {_fmt(it['value'])} | {it['unit']} | {_fmt(it['ratio'])} | {it['ratio_of']} "
+                     f"| {tgt} | {_fmt(it['met'])} |")
+    lines.append("")
+    return "\n".join(lines)

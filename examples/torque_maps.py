@@ -1,0 +1,26 @@
+"""The paper's Fig. 3 before and after balancing: static input torques over the workspace.
+
+    python examples/torque_maps.py [OUT_DIR]      # default: examples/figures
+"""
+
+import sys
+from pathlib import Path
+
+import numpy as np
+
+import paminsa_pin as pp
+from paminsa_pin.plots import torque_map_figure
+
+out = Path(sys.argv[1] if len(sys.argv) > 1 else Path(__file__).parent / "figures")
+params = pp.PaminsaParameters.paper()
+balanced = pp.balance(params, "joint7")
+maps = {
+    "unbalanced": pp.static_torque_map(np.pi / 3, -0.3, resolution=200, params=params),
+    "balanced": pp.static_torque_map(np.pi / 3, -0.3, resolution=200, params=balanced),
+}
+vmax = float(np.percentile(np.abs(maps["unbalanced"].tau[..., :3].compressed()), 90))
+for label, tmap in maps.items():
+    path = torque_map_figure(tmap, f"Static input torques ({label}), θ = 60°, z = −0.3 m", vmax=vmax,
+                             path=out / f"fig3_{label}.png")
+    print(f"{path}: max |τ1..3| = {max(tmap.max_abs(j) for j in range(3)):.4g} N·m")
+print(f"counterweight at joint 7: {balanced.counterweights[0].mass:.4f} kg per leg")
