@@ -117,9 +117,25 @@ class Context:
         rng = np.random.default_rng(0)
         v, a = rng.standard_normal(m.nv), rng.standard_normal(m.nv)
         q = self.q0
-        self.rnea = micro(lambda: pin.rnea(m, d, q, v, a), repeat=self.rep)
-        self.gravity = micro(lambda: pin.computeGeneralizedGravity(m, d, q), repeat=self.rep)
+        self._base = {"rnea": lambda: pin.rnea(m, d, q, v, a),
+                      "gravity": lambda: pin.computeGeneralizedGravity(m, d, q)}
+        self.measured = {"rnea": [], "gravity": []}
         self.poses = regular_poses(self.robot, 200 if quick else 1000)
+
+
+    def base(self, kind: str) -> float:
+        """Re-measure a baseline (s per call) right before the item that divides by it."""
+        t = micro(self._base[kind], repeat=self.rep)
+        self.measured[kind].append(t)
+        return t
+
+    @property
+    def rnea(self) -> float:
+        return self.base("rnea")
+
+    @property
+    def gravity(self) -> float:
+        return self.base("gravity")
 
 
 def regular_poses(robot, n: int, seed: int = 1) -> np.ndarray:
@@ -238,7 +254,8 @@ def load_erd(name: str) -> pin.Model:
 
 
 def bench_context(c: Context) -> list[dict]:
-    out = [item("bare pin.rnea, PAMINSA tree", c.rnea * 1e6, "us", 1.0, "PAMINSA tree rnea", None,
+    r0 = c.rnea
+    out = [item("bare pin.rnea, PAMINSA tree", r0 * 1e6, "us", 1.0, "PAMINSA tree rnea", None,
                 nv=c.robot.nv)]
     for name in ERD:
         try:
@@ -251,7 +268,7 @@ def bench_context(c: Context) -> list[dict]:
         rng = np.random.default_rng(0)
         v, a = rng.standard_normal(m.nv), rng.standard_normal(m.nv)
         t = micro(lambda: pin.rnea(m, d, q, v, a), repeat=c.rep)
-        out.append(item(f"bare pin.rnea, {name}", t * 1e6, "us", t / c.rnea, "PAMINSA tree rnea", None, nv=m.nv))
+        out.append(item(f"bare pin.rnea, {name}", t * 1e6, "us", t / r0, "PAMINSA tree rnea", None, nv=m.nv))
     return out
 
 
@@ -343,8 +360,12 @@ def bench_memory(c: Context) -> list[dict]:
             kb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
             how = "getrusage(RUSAGE_CHILDREN)"
         wall = time.perf_counter() - t0
-    if p.returncode != 0:
-        return [{"name": "peak memory of paminsa report", "skipped": f"exit {p.returncode}: {p.stderr[-500:]}"}]
+    extra = {"how": how, "wall_s": wall, "exit_code": p.returncode}
+    if p.returncode != 0:  # report the peak up to the failure, and the failure
+        err = [x for x in p.stderr.splitlines() if x.strip() and not x.startswith(("\t", " "))]
+        extra["error"] = (err[-2] if len(err) >= 2 else p.stderr[-300:]).strip()
+    if not np.isfinite(kb):
+        return [{"name": "peak memory of paminsa report", "skipped": extra.get("error", "no RSS reading")}]
     mb = kb / 1024
     base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     return [item("peak memory of `paminsa report`", mb, "MB", mb / base, "peak RSS of this benchmark process",
@@ -379,7 +400,10 @@ def run(quick: bool = False, skip=(), log=print) -> dict:
     return {
         "machine": machine(),
         "quick": quick,
-        "baselines": {"rnea_us": c.rnea * 1e6, "generalized_gravity_us": c.gravity * 1e6},
+        "baselines": {"rnea_us": statistics.median(c.measured["rnea"]) * 1e6,
+                      "generalized_gravity_us": statistics.median(c.measured["gravity"]) * 1e6,
+                      "rnea_us_all": [x * 1e6 for x in c.measured["rnea"]],
+                      "generalized_gravity_us_all": [x * 1e6 for x in c.measured["gravity"]]},
         "items": items,
         "wall_s": time.perf_counter() - t0,
     }
@@ -412,6 +436,8 @@ def markdown(res: dict) -> str:
         if "skipped" in it:
             lines.append(f"| {it['name']} | skipped | | | {it['skipped'][:60]} | | |")
             continue
+        if it.get("exit_code"):
+            it = {**it, "name": f"{it['name']} (report failed, exit {it['exit_code']}: {it.get('error', '')[:70]})"}
         if it.get("exit_code"):
             it = {**it, "name": f"{it['name']} (exit {it['exit_code']}: {it.get('error', '')[:60]})"}
         tgt = "–" if it["target"] is None else f"{'ratio' if it['target_on'] == 'ratio' else 'value'} {it['target']}"

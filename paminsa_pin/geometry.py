@@ -234,14 +234,16 @@ def valid_modes(params: PaminsaParameters, q_a: np.ndarray, modes: np.ndarray) -
     return ok
 
 
-def actuation_rates(params: PaminsaParameters, poses: np.ndarray, pose_dot: np.ndarray, pose_ddot: np.ndarray):
+def actuation_rates(
+    params: PaminsaParameters, poses: np.ndarray, pose_dot: np.ndarray, pose_ddot: np.ndarray, *, single: bool = False
+):
     """Closed-form actuated rates from platform rates, all arrays (N, 4).
 
     Returns ``(q_a, q_a_dot, q_a_ddot)`` = (θ_k, Z), their first and second time derivatives
     (rad, rad/s, rad/s²; m, m/s, m/s²): q̇_a = J_a ṗ and q̈_a = J_a p̈ + J̇_a ṗ, written out
     from θ_k = atan2(d_y, d_x) − β_off,k with d = P5_k,xy − e_k.
     """
-    g = leg_geometry(params, poses)
+    g = leg_geometry(params, poses, single=single)
     e = axis_points(params)
     d = platform_points(params, poses)[..., :2] - e[None]
     ang = poses[:, 2][:, None] + GAMMA[None, :]

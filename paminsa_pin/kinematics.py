@@ -32,8 +32,11 @@ def check_regular(robot: Paminsa, poses: np.ndarray, single: bool = False) -> np
 
     Returns the closed-form Jacobians J_a = ∂q_a/∂p, shape (N, 4, 4).
     """
-    Ja = actuation_jacobian(robot.params, poses)
-    cond = np.linalg.cond(Ja[:, :3, :3])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        Ja = actuation_jacobian(robot.params, poses)
+    finite = np.isfinite(Ja).all(axis=(1, 2))  # not finite: a P5 on its actuator axis
+    cond = np.full(poses.shape[0], np.inf)
+    cond[finite] = np.linalg.cond(Ja[finite, :3, :3])
     bad = ~(cond <= robot.max_condition)
     if bad.any():
         i = int(np.argmax(bad))
@@ -154,7 +157,7 @@ def actuated_rates(robot: Paminsa, pose, pose_dot=None, pose_ddot=None):
     poses, single = as_batch(pose, "pose")
     pd = broadcast_rates(pose_dot, poses.shape[0], "pose_dot", single)
     pdd = broadcast_rates(pose_ddot, poses.shape[0], "pose_ddot", single)
-    return tuple(like_input(x, single) for x in actuation_rates(robot.params, poses, pd, pdd))
+    return tuple(like_input(x, single) for x in actuation_rates(robot.params, poses, pd, pdd, single=single))
 
 
 def closed_loop_states(robot: Paminsa, poses, pose_dot, pose_ddot, single=False, ws: Workspace | None = None):
@@ -163,9 +166,9 @@ def closed_loop_states(robot: Paminsa, poses, pose_dot, pose_ddot, single=False,
     ``lu`` is the LU factorisation of the passive block J_p of the independent closure rows
     (for the transposed solves of statics and dynamics), ``J_a`` their actuated block.
     """
+    q = _tree_configurations(robot, poses, single)  # raises first for unassemblable poses
     check_regular(robot, poses, single)
-    q = _tree_configurations(robot, poses, single)
-    _, qa_d, qa_dd = actuation_rates(robot.params, poses, pose_dot, pose_ddot)
+    _, qa_d, qa_dd = actuation_rates(robot.params, poses, pose_dot, pose_ddot, single=single)
     ws = ws or robot._ws
     act, pas = robot.actuated_v, robot.passive_v
     for i in range(poses.shape[0]):

@@ -97,8 +97,8 @@ def static_torques(robot: Paminsa, pose, payload: Payload | None = None) -> np.n
         (τ1, τ2, τ3) in N·m for M1–M3 and the force of M4 in N (positive along +q_a).
     """
     poses, single = as_batch(pose, "pose")
+    q = _tree_configurations(robot, poses, single)  # raises first for unassemblable poses
     check_regular(robot, poses, single)
-    q = _tree_configurations(robot, poses, single)
     ws = robot._ws
     out = np.empty((poses.shape[0], 4))
     for i in range(poses.shape[0]):
@@ -129,8 +129,8 @@ def static_torque_contributions(robot: Paminsa, pose) -> dict[str, np.ndarray]:
         eq. (2)–(3). They sum to :func:`static_torques`.
     """
     poses, single = as_batch(pose, "pose")
+    q = _tree_configurations(robot, poses, single)  # raises first for unassemblable poses
     check_regular(robot, poses, single)
-    q = _tree_configurations(robot, poses, single)
     m, ws = robot.model, robot._ws
     elements = mass_elements(robot)
     out = {name: np.empty((poses.shape[0], 4)) for name, *_ in elements}

@@ -287,7 +287,7 @@ def test_batch_shapes_and_equality(params, random_poses):
     assert np.allclose(np.array([geometry.direct_geometry(params, q) for q in qa]), modes, atol=1e-15, rtol=0)
 
 
-def test_kinetic_rates_reference_shapes(params):
+def test_actuation_rates_shapes(params):
     qa, qad, qadd = geometry.actuation_rates(params, S[None], POSE_RATES[None], np.zeros((1, 4)))
     assert qa.shape == qad.shape == qadd.shape == (1, 4)
     assert qad[0, 3] == pytest.approx(0.1 / 3, abs=1e-15)

@@ -303,7 +303,12 @@ def test_p5_on_actuator_axis_state(robot, params, leg):
 
 @pytest.mark.parametrize("offset", [1e-9, 1e-6, 1e-5])
 def test_p5_next_to_actuator_axis_state(robot, params, offset):
-    with pytest.raises(SingularityError, match=r"condition number of the horizontal actuation Jacobian is .* > 1e\+04"):
+    # well below MIN_AXIS_DISTANCE (1e-6 m) the closed form refuses θ1 itself; at it, either check may
+    # fire first; above, the Jacobian's condition number does
+    expected = (r"P5 of leg 1 is .* m from the actuator axis" if offset < 1e-7
+                else r"condition number" if offset <= 1e-6
+                else r"condition number of the horizontal actuation Jacobian is .* > 1e\+04")
+    with pytest.raises(SingularityError, match=expected):
         robot.state(_on_axis_pose(params, 0, offset))
 
 

@@ -111,17 +111,29 @@ class Tape:
         self.D = dict(zip(inputs, rates))
         self.DD = dict(zip(inputs, accels))
 
-    def step(self, name: str, expr: sp.Expr) -> sp.Symbol:
-        sym = sp.Symbol(name, real=True)
+    def step(self, name: str, expr: sp.Expr, positive: bool = False) -> sp.Symbol:
+        """Add ``name = expr``; ``positive`` for square roots (their derivatives reuse ``name``)."""
+        sym = sp.Symbol(name, positive=True) if positive else sp.Symbol(name, real=True)
         free = expr.free_symbols
         parents = [p for p in self.known if p in free and p in self.varying]
         self.known.append(sym)
         self.steps.append(sym)
         self.expr[sym] = expr
-        self.parents[sym] = [(p, sp.diff(expr, p)) for p in parents]
+        grads = []
+        for p in parents:
+            g = sp.diff(expr, p)
+            grads.append((p, g, [sp.diff(g, r) for r in parents]))
+        self.parents[sym] = [(p, self._reuse(sym, g), [self._reuse(sym, h) for h in hs]) for p, g, hs in grads]
         if parents:
             self.varying.add(sym)
         return sym
+
+    def _reuse(self, sym: sp.Symbol, e: sp.Expr) -> sp.Expr:
+        """Write e with the step's own value: sqrt(u) → sym, u**(n/2) → sym**n."""
+        ex = self.expr[sym]
+        if isinstance(ex, sp.Pow) and ex.exp == sp.Rational(1, 2):
+            return sp.powsimp(e.xreplace({ex.base: sym**2}), force=True)
+        return e.xreplace({ex: sym})
 
     def values(self) -> list[tuple[sp.Symbol, sp.Expr]]:
         return [(s, self.expr[s]) for s in self.steps]
@@ -132,18 +144,17 @@ class Tape:
         for s in self.steps:
             if s in self.varying:
                 self.D[s] = sp.Symbol(f"{s}_d", real=True)
-                lines.append((self.D[s], sum(g * self.D[p] for p, g in self.parents[s])))
+                lines.append((self.D[s], sum(g * self.D[p] for p, g, _ in self.parents[s])))
         if second:
             for s in self.steps:
                 if s not in self.varying:
                     continue
                 par = self.parents[s]
-                dd = sum(g * self.DD[p] for p, g in par)
-                for i, (p, g) in enumerate(par):
-                    for j, (r, _) in enumerate(par[i:], start=i):
-                        h = sp.diff(g, r)
-                        if h != 0:
-                            dd += (1 if i == j else 2) * h * self.D[p] * self.D[r]
+                dd = sum(g * self.DD[p] for p, g, _ in par)
+                for i, (p, _, hs) in enumerate(par):
+                    for j in range(i, len(par)):
+                        if hs[j] != 0:
+                            dd += (1 if i == j else 2) * hs[j] * self.D[p] * self.D[par[j][0]]
                 self.DD[s] = sp.Symbol(f"{s}_dd", real=True)
                 lines.append((self.DD[s], dd))
         return lines
@@ -159,9 +170,20 @@ class Tape:
                 continue
             b = sp.Symbol(f"{s}_b", real=True)
             lines.append((b, sp.Add(*bar[s])))
-            for p, g in self.parents[s]:
+            for p, g, _ in self.parents[s]:
                 bar[p].append(b * g)
         return lines, [sp.Add(*bar[i]) for i in inputs]
+
+
+def closures() -> tuple[sp.Expr, sp.Expr]:
+    """Closure equations (16) s_k and (17) s_4 (constants l_B5, l_B2: spec §8.2), m."""
+    x, y, th, z, thk, Z = Q
+    e1, e2, boff, gam = LEG
+    k, R_pl, l_B5, l_B2 = PAR[:4]
+    beta = thk + boff
+    s_k = (x + R_pl * sp.cos(th + gam) - e1) * sp.sin(beta) - (y + R_pl * sp.sin(th + gam) - e2) * sp.cos(beta)
+    s_4 = (z + l_B5) / k - Z + l_B2
+    return s_k, s_4
 
 
 def leg_tape() -> tuple[Tape, dict]:
@@ -174,16 +196,18 @@ def leg_tape() -> tuple[Tape, dict]:
     x5 = t.step("x5", x + R_pl * sp.cos(th + gam))
     y5 = t.step("y5", y + R_pl * sp.sin(th + gam))
     z5 = t.step("z5", z + l_B5)
-    X1 = t.step("X1", sp.sqrt((x5 - e1) ** 2 + (y5 - e2) ** 2))
+    dx = t.step("dx", x5 - e1)
+    dy = t.step("dy", y5 - e2)
+    X1 = t.step("X1", sp.sqrt(dx**2 + dy**2), positive=True)
     X4 = t.step("X4", -X1 / (k - 1))
     # point 9 in the leg plane: H = r9, F = h9 (spec §3: lower intersection of the circles
     # |P9P8| = l_B8 and |P9P5| = l_B4, P8 = (X4, 0), P5 = (X1, z5))
     dr = t.step("dr", X1 - X4)
-    rho = t.step("rho", sp.sqrt(dr**2 + z5**2))
+    rho = t.step("rho", sp.sqrt(dr**2 + z5**2), positive=True)
     ur = t.step("ur", dr / rho)
     uh = t.step("uh", z5 / rho)
     a9 = t.step("a9", (l_B8**2 - l_B4**2 + rho**2) / (2 * rho))
-    t9 = t.step("t9", sp.sqrt(l_B8**2 - a9**2))
+    t9 = t.step("t9", sp.sqrt(l_B8**2 - a9**2), positive=True)
     r9 = t.step("r9", X4 + a9 * ur + t9 * uh)
     h9 = t.step("h9", a9 * uh - t9 * ur)
     # Appendix 1: P9k with β_k = θ_k + β_off,k (the actuator coordinate)
@@ -296,7 +320,7 @@ def _build() -> list[str]:
 
     # point 9 alone (spec §3), to compare with geometry.point9
     t, _ = leg_tape()
-    X1, z5 = sp.symbols("X1 z5", real=True)  # the tape's names
+    X1, z5 = sp.Symbol("X1", positive=True), sp.Symbol("z5", real=True)  # the tape's names
     point9_steps = ("X4", "dr", "rho", "ur", "uh", "a9", "t9", "r9", "h9")
     lines = [(s, e) for s, e in t.values() if str(s) in point9_steps]
     funcs.append(_function(
@@ -336,19 +360,16 @@ def _build() -> list[str]:
     e_lines = [(sp.Symbol(f"E_{n}", real=True), e.xreplace(sub_all)) for n, e in zip(W_NAMES, E_w)]
     seeds = {w[wi]: s for wi, (s, e) in zip(W, e_lines) if e != 0}
     adj, E_q = t.adjoint(seeds, Q)
+    s_k, s_4 = closures()
     funcs.append(_function(
-        "leg_lagrange", [g_q, g_qd, g_qdd, g_leg, g_par, g_cf], t.values() + rates + e_lines + adj, E_q,
-        "Leg share of the left side of eq. (15), d/dt(∂L/∂q̇_j) − ∂L/∂q_j with L = T_leg − V_leg, "
-        "for q_j = (x, y, th, z, thk, Z): N, N, N·m, N, N·m, N.",
+        "leg_lagrange", [g_q, g_qd, g_qdd, g_leg, g_par, g_cf], t.values() + rates + e_lines + adj,
+        [*E_q, *(sp.diff(s_k, qj) for qj in Q)],
+        "Leg share of the left side of eq. (15), E_j = d/dt(∂L/∂q̇_j) − ∂L/∂q_j with "
+        "L = T_leg − V_leg, for q_j = (x, y, th, z, thk, Z) (N, N, N·m, N, N·m, N), then the "
+        "gradient A_k of the closure (16) w.r.t. the same q_j (-, -, m, -, m, -): 12 outputs.",
     ))  # fmt: skip
 
     # closures (16) and (17) (constants l_B5, l_B2: spec §8.2)
-    x, y, th, z, thk, Z = Q
-    e1, e2, boff, gam = LEG
-    k, R_pl, l_B5, l_B2 = PAR[:4]
-    beta = thk + boff
-    s_k = (x + R_pl * sp.cos(th + gam) - e1) * sp.sin(beta) - (y + R_pl * sp.sin(th + gam) - e2) * sp.cos(beta)
-    s_4 = (z + l_B5) / k - Z + l_B2
     funcs.append(_function(
         "leg_closure", [g_q, g_leg, g_par], [], [s_k, *(sp.diff(s_k, qj) for qj in Q)],
         "Closure s_k of eq. (16) (m) and its gradient A_k w.r.t. (x, y, th, z, thk, Z): -, -, m, -, m, -.",

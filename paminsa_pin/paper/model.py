@@ -25,6 +25,9 @@ from . import _generated as gen
 from .coefficients import COEFFICIENT_NAMES, PRINTED, check_typos, leg_coefficients, term_weights
 
 
+CHUNK = 1024  # samples per evaluation of the generated code (keeps temporaries in cache)
+
+
 @dataclass(frozen=True)
 class LagrangeTerms:
     """The pieces of eqs. (15)-(21) for N states (arrays; units per coordinate).
@@ -99,6 +102,19 @@ class PaperModel:
         p, a = np.ascontiguousarray(poses.T), np.ascontiguousarray(qa.T)
         return (p[0:1], p[1:2], p[2:3], p[3:4], a[:3], a[3:4])
 
+    def _legs(self, fn, states: tuple) -> list[np.ndarray]:
+        """Evaluate a generated leg function on (3, N) outputs, in cache-sized chunks of samples."""
+        n = states[0][0].shape[1]
+        out: list[np.ndarray] = []
+        for start in range(0, n, CHUNK):
+            sl = slice(start, start + CHUNK)
+            res = fn(*(tuple(a[:, sl] for a in group) for group in states), self._leg, self._par, self._cf)
+            if not out:
+                out = [np.empty((3, n)) for _ in res]
+            for o, r in zip(out, res):
+                o[:, sl] = r
+        return out
+
     def _states(self, pose, pose_dot, pose_ddot, need_ddot: bool):
         poses, single = as_batch(pose, "pose")
         n = poses.shape[0]
@@ -118,7 +134,7 @@ class PaperModel:
         poses, single = as_batch(pose, "pose")
         g = geometry.leg_geometry(self.params, poses, single=single)
         q = self._rows(poses, np.column_stack([g.theta, g.Z]))
-        V = gen.leg_potential(q, self._leg, self._par, self._cf)[0].sum(axis=0)
+        V = self._legs(gen.leg_potential, (q,))[0].sum(axis=0)
         V = V + gen.platform_energy(q[:4], (0.0,) * 4, self._plat)[1][0]
         return like_input(V, single)
 
@@ -130,7 +146,7 @@ class PaperModel:
         """
         poses, pd, _, qa, qad, _, single = self._states(pose, pose_dot, None, need_ddot=False)
         q, qd = self._rows(poses, qa), self._rows(pd, qad)
-        T = gen.leg_kinetic(q, qd, self._leg, self._par, self._cf)[0].sum(axis=0)
+        T = self._legs(gen.leg_kinetic, (q, qd))[0].sum(axis=0)
         T = T + gen.platform_energy(q[:4], qd[:4], self._plat)[0][0]
         return like_input(T, single)
 
@@ -146,7 +162,7 @@ class PaperModel:
         g = geometry.leg_geometry(self.params, poses, single=single)
         n = poses.shape[0]
         q = self._rows(poses, np.column_stack([g.theta, g.Z]))
-        dV = [np.broadcast_to(v, (3, n)) for v in gen.leg_potential_gradient(q, self._leg, self._par, self._cf)]
+        dV = self._legs(gen.leg_potential_gradient, (q,))
         dVp = gen.platform_potential_gradient(q[:4], self._plat)
         grad_p = np.column_stack([dV[j].sum(axis=0) + np.broadcast_to(dVp[j], (1, n))[0] for j in range(4)])
         grad_a = np.column_stack([dV[4].T, dV[5].sum(axis=0)])  # ∂V/∂q_a at fixed pose
@@ -155,38 +171,44 @@ class PaperModel:
         return like_input(_solve(Ja.transpose(0, 2, 1), grad, single), single)
 
     # ------------------------------------------------------------------ dynamics
+    def _lagrange(self, pose, pose_dot, pose_ddot):
+        """E (8, N), A (4, 8, N), λ (N, 4), Q (N, 4) of eqs. (15)-(21), plus the states."""
+        poses, pd, pdd, qa, qad, qadd, single = self._states(pose, pose_dot, pose_ddot, need_ddot=True)
+        n = poses.shape[0]
+        q, qd, qdd = self._rows(poses, qa), self._rows(pd, qad), self._rows(pdd, qadd)
+        out = self._legs(gen.leg_lagrange, (q, qd, qdd))
+        E_leg, A_leg = out[:6], out[6:]
+        E_pl = gen.platform_lagrange(q[:4], qd[:4], qdd[:4], self._plat)
+        E = np.empty((8, n))
+        for j in range(4):
+            E[j] = E_leg[j].sum(axis=0) + E_pl[j]
+        E[4:7] = E_leg[4]
+        E[7] = E_leg[5].sum(axis=0)
+        # closures (16)-(17): A[i, j] = ∂s_i/∂q_j
+        A4 = gen.vertical_closure(q, self._par)[1:]
+        A = np.zeros((4, 8, n))
+        for j in range(4):
+            A[:3, j] = A_leg[j]
+            A[3, j] = A4[j]
+        A[(0, 1, 2), (4, 5, 6)] = A_leg[4]
+        A[:3, 7] = A_leg[5]
+        A[3, 7] = A4[5]
+        # λ from the pose equations (Q_x = Q_y = Q_θ = Q_z = 0): Σ_i λ_i A_ij = E_j, then
+        # eqs. (18)-(21): Q_j = E_j − Σ_i λ_i A_ij for the actuated q_j
+        lam = _solve(A[:, :4].transpose(2, 1, 0), E[:4].T, single)
+        Q = E[4:].T - np.einsum("ijn,ni->nj", A[:, 4:], lam)
+        return (poses, pd, pdd, qa, qad, qadd), E, A, lam, Q
+
     def lagrange_terms(self, pose, pose_dot, pose_ddot) -> LagrangeTerms:
         """Every piece of eqs. (15)-(21) for batched states (see :class:`LagrangeTerms`).
 
         pose (m, m, rad, m), pose_dot (per s), pose_ddot (per s²): shape (4,) or (N, 4)
         (always returned batched, (N, …)).
         """
-        poses, pd, pdd, qa, qad, qadd, single = self._states(pose, pose_dot, pose_ddot, need_ddot=True)
-        n = poses.shape[0]
-        q, qd, qdd = self._rows(poses, qa), self._rows(pd, qad), self._rows(pdd, qadd)
-        E_leg = [np.broadcast_to(e, (3, n)) for e in gen.leg_lagrange(q, qd, qdd, self._leg, self._par, self._cf)]
-        E_pl = gen.platform_lagrange(q[:4], qd[:4], qdd[:4], self._plat)
-        E = np.empty((n, 8))
-        for j in range(4):
-            E[:, j] = E_leg[j].sum(axis=0) + np.broadcast_to(E_pl[j], (1, n))[0]
-        E[:, 4:7] = E_leg[4].T
-        E[:, 7] = E_leg[5].sum(axis=0)
-        # closures (16)-(17): A_ij = ∂s_i/∂q_j
-        A_leg = [np.broadcast_to(a, (3, n)).T for a in gen.leg_closure(q, self._leg, self._par)[1:]]
-        A4 = [np.broadcast_to(a, (1, n))[0] for a in gen.vertical_closure(q, self._par)[1:]]
-        A = np.zeros((n, 4, 8))
-        for j in range(4):
-            A[:, :3, j] = A_leg[j]
-            A[:, 3, j] = A4[j]
-        idx = np.arange(3)
-        A[:, idx, 4 + idx] = A_leg[4]
-        A[:, :3, 7] = A_leg[5]
-        A[:, 3, 7] = A4[5]
-        # λ from the pose equations (Q_x = Q_y = Q_θ = Q_z = 0), then eqs. (18)-(21)
-        lam = _solve(A[:, :, :4].transpose(0, 2, 1), E[:, :4], single)
-        Q = E[:, 4:] - np.einsum("nij,ni->nj", A[:, :, 4:], lam)
+        (poses, pd, pdd, qa, qad, qadd), E, A, lam, Q = self._lagrange(pose, pose_dot, pose_ddot)
         return LagrangeTerms(np.column_stack([poses, qa]), np.column_stack([pd, qad]),
-                             np.column_stack([pdd, qadd]), E, A, lam, Q)
+                             np.column_stack([pdd, qadd]), np.ascontiguousarray(E.T),
+                             np.ascontiguousarray(A.transpose(2, 0, 1)), lam, Q)
 
     def inverse_dynamics(self, pose, pose_dot, pose_ddot) -> np.ndarray:
         """Actuator efforts Q_5..Q_8 of eqs. (15)-(21): (N·m, N·m, N·m, N).
@@ -195,7 +217,7 @@ class PaperModel:
         m/s²), each (4,) or (N, 4) (0 or None for zero rates); returns (4,) or (N, 4).
         """
         single = np.ndim(pose) == 1
-        return like_input(self.lagrange_terms(pose, pose_dot, pose_ddot).efforts, single)
+        return like_input(self._lagrange(pose, pose_dot, pose_ddot)[4], single)
 
 
 def _solve(M: np.ndarray, b: np.ndarray, single: bool) -> np.ndarray:

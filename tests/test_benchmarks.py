@@ -1,0 +1,53 @@
+"""The benchmark harness runs in quick mode and writes a well-formed report (values not checked)."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+RUN = Path(__file__).resolve().parents[1] / "benchmarks" / "run.py"
+MACHINE_KEYS = {"platform", "cpu", "cores", "python", "numpy", "pinocchio", "date"}
+ITEM_KEYS = {"name", "value", "unit", "ratio", "target", "met"}
+
+
+@pytest.fixture(scope="module")
+def results(tmp_path_factory):
+    out = tmp_path_factory.mktemp("bench") / "results.json"
+    p = subprocess.run([sys.executable, str(RUN), "--quick", "--out", str(out)], capture_output=True, text=True,
+                       timeout=120)
+    assert p.returncode == 0, p.stderr[-2000:]
+    return out, p.stdout
+
+
+def test_json_schema(results):
+    out, _ = results
+    res = json.loads(out.read_text())
+    assert MACHINE_KEYS <= set(res["machine"])
+    assert res["quick"] is True
+    items = [it for it in res["items"] if "skipped" not in it]
+    assert len(items) >= 8
+    groups = {it["group"] for it in items}
+    assert {"inverse_dynamics", "statics", "paper_model", "inverse_geometry", "simulation", "context",
+            "naive"} <= groups
+    assert "memory" not in groups  # skipped in quick mode
+    for it in items:
+        assert ITEM_KEYS <= set(it), it
+        assert isinstance(it["name"], str) and isinstance(it["unit"], str)
+        assert isinstance(it["ratio"], float) and math.isfinite(it["ratio"]) and it["ratio"] > 0, it
+        assert math.isfinite(it["value"]), it
+        if it["target"] is None:
+            assert it["met"] is None
+        else:
+            assert isinstance(it["met"], bool)
+
+
+def test_markdown_table(results):
+    out, stdout = results
+    md = out.with_suffix(".md").read_text()
+    assert "| item | value | unit | ratio |" in md
+    assert md.strip() == stdout.strip()
