@@ -362,8 +362,8 @@ def bench_memory(c: Context) -> list[dict]:
         wall = time.perf_counter() - t0
     extra = {"how": how, "wall_s": wall, "exit_code": p.returncode}
     if p.returncode != 0:  # report the peak up to the failure, and the failure
-        err = [x for x in p.stderr.splitlines() if x.strip() and not x.startswith(("\t", " "))]
-        extra["error"] = (err[-2] if len(err) >= 2 else p.stderr[-300:]).strip()
+        err = [x for x in p.stderr.splitlines() if "Error" in x and not x.startswith(("\t", " "))]
+        extra["error"] = (err[-1] if err else p.stderr[-300:]).strip()
     if not np.isfinite(kb):
         return [{"name": "peak memory of paminsa report", "skipped": extra.get("error", "no RSS reading")}]
     mb = kb / 1024
@@ -438,8 +438,6 @@ def markdown(res: dict) -> str:
             continue
         if it.get("exit_code"):
             it = {**it, "name": f"{it['name']} (report failed, exit {it['exit_code']}: {it.get('error', '')[:70]})"}
-        if it.get("exit_code"):
-            it = {**it, "name": f"{it['name']} (exit {it['exit_code']}: {it.get('error', '')[:60]})"}
         tgt = "–" if it["target"] is None else f"{'ratio' if it['target_on'] == 'ratio' else 'value'} {it['target']}"
         lines.append(f"| {it['name']} | {_fmt(it['value'])} | {it['unit']} | {_fmt(it['ratio'])} | {it['ratio_of']} "
                      f"| {tgt} | {_fmt(it['met'])} |")

@@ -44,7 +44,8 @@ def main(argv=None) -> int:
     print(f"MJCF: {args.out / 'paminsa.xml'}")
     print(f"  merged massless bodies: {export.merged}")
     print("  inertia gauges (null space of M): "
-          + ", ".join(f"{b}: {g:g} kg·m²" + ("" if d is None else f" (from {d})") for b, (d, g) in export.gauges.items()))
+          + ", ".join(f"{b}: {g:g} kg·m²" + ("" if d is None else f" (from {d})")
+                      for b, (d, g) in export.gauges.items()))
 
     res = run_validation(robot, traj, samples=args.samples, duration=args.duration, timestep=args.timestep)
     idr, rep, pd, pc = res.inverse_dynamics, res.replay, res.replay_pd, res.pinocchio
@@ -53,7 +54,8 @@ def main(argv=None) -> int:
     print(f"   peak efforts ours         : {np.abs(idr.ours).max(axis=0)}  (N·m, N·m, N·m, N)")
     print(f"   max |Δτ| / max |τ|        : {idr.relative_error}")
     print(f"   max |Δτ|                  : {idr.max_abs_error}")
-    print(f"   closure violation at states {idr.closure_violation:.1e} m, projection residual {idr.lstsq_residual:.1e}")
+    print(f"   closure violation at states {idr.closure_violation:.1e} m, "
+          f"projection residual {idr.lstsq_residual:.1e}")
     print(f"\n2. MuJoCo replay over {args.duration:g} s, RK4, h = {rep.timestep:g} s, "
           f"solref = {rep.solref}, solimp = {rep.solimp}")
     print(f"   open loop (feedforward only): max |q_a − q_a,ref| = {rep.max_error} (rad, rad, rad, m)")

@@ -20,10 +20,28 @@ def compute(robot: Paminsa, q: np.ndarray, v=None, a=None, ws: Workspace | None 
     m, d = robot.model, ws.data
     pin.computeJointJacobians(m, d, q)
     if v is not None:
-        pin.forwardKinematics(m, d, q, v, np.zeros(m.nv) if a is None else a)
+        pin.forwardKinematics(m, d, q, v, _zeros(m.nv) if a is None else a)
+    calc_all(robot, ws)
+    return ws
+
+
+_ZEROS: dict[int, np.ndarray] = {}
+
+
+def _zeros(n: int) -> np.ndarray:
+    """A shared read-only zero vector of size n (no allocation per call)."""
+    z = _ZEROS.get(n)
+    if z is None:
+        z = _ZEROS[n] = np.zeros(n)
+        z.flags.writeable = False
+    return z
+
+
+def calc_all(robot: Paminsa, ws: Workspace) -> None:
+    """Evaluate every closure on the kinematics already in ``ws.data``."""
+    m, d = robot.model, ws.data
     for cm, cd in zip(robot.constraint_models, ws.constraint_datas):
         cm.calc(m, d, cd)
-    return ws
 
 
 def residual(robot: Paminsa, q: np.ndarray, ws: Workspace | None = None) -> np.ndarray:
@@ -34,7 +52,10 @@ def residual(robot: Paminsa, q: np.ndarray, ws: Workspace | None = None) -> np.n
 
 def jacobian_from(robot: Paminsa, ws: Workspace) -> np.ndarray:
     """Stacked closure Jacobian (33, nv) of the closures evaluated in ``ws``."""
-    return pin.getConstraintsJacobian(robot.model, ws.data, robot.constraint_models, ws.constraint_datas)
+    # one small call per closure: much cheaper than getConstraintsJacobian, which converts the
+    # Python lists of constraint models and datas on every call (same numbers)
+    m, d = robot.model, ws.data
+    return np.concatenate([cm.jacobian(m, d, cd) for cm, cd in zip(robot.constraint_models, ws.constraint_datas)])
 
 
 def closure_jacobian(robot: Paminsa, q: np.ndarray, ws: Workspace | None = None) -> np.ndarray:
@@ -52,3 +73,24 @@ def mobility(robot: Paminsa, q: np.ndarray, ws: Workspace | None = None) -> int:
     """nv − rank(J) at q: the machine's degrees of freedom (4 at a regular configuration)."""
     sv = np.linalg.svd(closure_jacobian(robot, q, ws), compute_uv=False)
     return int(robot.nv - np.sum(sv > 1e-9 * sv[0]))
+
+
+def batch_buffers(robot: Paminsa, ws: Workspace):
+    """Closure buffers of ``ws`` for the per-sample loops of statics and dynamics, built once.
+
+    Returns ``(models, datas, pairs)``: Pinocchio vectors of the closures (``StdVec_Constraint*``,
+    so ``getConstraintsJacobian`` takes them without converting Python lists on every call) and
+    the ``(PointAnchorConstraintModel, PointAnchorConstraintData)`` pairs to ``calc`` with, the
+    datas being references into ``datas``. They are separate from ``ws.constraint_datas``.
+    """
+    cached = ws.__dict__.get("_batch_buffers")
+    if cached is not None and cached[0] is robot:
+        return cached[1:]
+    models, datas = pin.StdVec_ConstraintModel(), pin.StdVec_ConstraintData()
+    for cm in robot.constraint_models:
+        models.append(pin.ConstraintModel(cm))
+    for k in range(len(models)):
+        datas.append(models[k].createData())
+    pairs = [(cm, datas[k].extract()) for k, cm in enumerate(robot.constraint_models)]  # after every append
+    ws.__dict__["_batch_buffers"] = (robot, models, datas, pairs)
+    return models, datas, pairs

@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import scipy.linalg
+from scipy.linalg.lapack import dgetrs as _getrs
 
 from . import closures
 from ._arrays import as_batch, broadcast_rates, like_input
@@ -47,9 +48,10 @@ def inverse_dynamics(robot: Paminsa, pose, pose_dot=None, pose_ddot=None, *, ret
     act, pas = robot.actuated_v, robot.passive_v
     tau = np.empty((n, 4))
     forces = np.empty((n, len(robot.constraint_models), 3)) if return_forces else None
-    for i, q, v, a, lu, Ja in closed_loop_states(robot, poses, pd, pdd, single, ws):
-        b = pin.rnea(m, ws.data, q, v, a)
-        f = scipy.linalg.lu_solve(lu, b[pas], trans=1)
+    d = ws.data
+    for i, q, v, a, (lu, piv), Ja in closed_loop_states(robot, poses, pd, pdd, single, ws):
+        b = pin.rnea(m, d, q, v, a)
+        f = _getrs(lu, piv, b[pas], trans=1)[0]  # = scipy.linalg.lu_solve(lu, b_p, trans=1)
         tau[i] = b[act] - Ja.T @ f
         if return_forces:
             J = closures.closure_jacobian(robot, q, ws)

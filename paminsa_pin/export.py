@@ -6,10 +6,10 @@ counterweights, the platform) as one MuJoCo body per moving Pinocchio joint, all
 body under ``<worldbody>`` (Pinocchio's MJCF parser keeps only the first body there). The 11
 point closures become ``<equality><connect site1=.. site2=..>`` between sites placed exactly at
 the ``closedloopN_A`` / ``closedloopN_B`` frames, the four motors ``<motor>`` actuators with
-unlimited controls, gravity 9.81 m/s² along −z.
+unlimited controls, the Pinocchio model's gravity (9.81 m/s² along −z).
 
-Two things MuJoCo refuses had to be rewritten without changing the mass matrix (checked against
-Pinocchio's to ~1e-16, see ``tests/test_mujoco.py``):
+Three things MuJoCo refuses had to be rewritten without changing the mass matrix (MuJoCo's and
+Pinocchio's agree to ~1e-15, see ``tests/test_mujoco.py``):
 
 * **Massless B5 of leg 1.** A moving body needs mass and principal inertias ≥ mjMINVAL (1e-15);
   MuJoCo says ``mass and inertia of moving bodies must be larger than mjMINVAL``. A massless
@@ -26,6 +26,12 @@ Pinocchio's to ~1e-16, see ``tests/test_mujoco.py``):
   cannot give it and stay physical) is reported by :func:`build_mjcf` (``MjcfModel.gauges``) and
   in a comment of the file. Per-body inertias of the sliders and of B10 therefore differ from the
   URDF's by this null-space term; masses, centres of mass and the mass matrix do not.
+* **The carriage** (joint 1: B1 and joint-2 masses of the three legs, all in one horizontal
+  plane) has a flat inertia, I_zz = I_xx + I_yy, which Pinocchio's merge rounds 1 ulp past the
+  bound: MuJoCo says ``inertia must satisfy A + B >= C; use 'balanceinertia' to fix``. The
+  carriage only translates, so its rotational inertia is entirely in the null space of the mass
+  matrix: it gets ``+b·I₃`` too (``balanceinertia`` would not be null for a rotating body, and is
+  not used).
 
 Assembly: connects are site-based (``site1``/``site2``: the two points must coincide), so the
 constraints are exact whatever configuration the file is written in. The bodies are written at
@@ -177,7 +183,7 @@ def _body_frame_name(model: pin.Model, j: int) -> str:
     """The URDF link moved by joint j (the BODY frame right after its JOINT frame)."""
     jf = model.getFrameId(model.names[j], pin.FrameType.JOINT)
     for f in model.frames:
-        if f.type == pin.FrameType.BODY and f.parentJoint == j and f.previousFrame == jf:
+        if f.type == pin.FrameType.BODY and f.parentJoint == j and f.parentFrame == jf:
             return f.name
     return model.names[j] + "_body"
 
@@ -284,7 +290,8 @@ def _layout(robot: Paminsa, gauge: float) -> tuple[_Body, dict, dict]:
         for i in g[:-1]:
             if frames_of[i]:
                 raise ValueError(
-                    f"frames {[n for n, _ in frames_of[i]]} hang from the massless body of {model.names[i]!r}, "
+                    f"frames {[n for n, _ in frames_of[i]]} hang from the massless body of "
+                    f"{model.names[i]!r}, "
                     "which is merged into its child: cannot export them"
                 )
             if model.inertias[i].mass != 0.0:
@@ -316,7 +323,8 @@ def _layout(robot: Paminsa, gauge: float) -> tuple[_Body, dict, dict]:
             index(c)
 
     index(root)
-    for body in list(by_pin.values()):
+    unique = list({id(b): b for b in by_pin.values()}.values())
+    for body in unique:
         if body.name == "base_link" or _valid_mujoco_inertia(body.inertia):
             continue
         last = body.pin_ids[-1]
@@ -383,7 +391,7 @@ def build_mjcf(
     integrator: str = "RK4",
     solref=None,
     solimp=DEFAULT_SOLIMP,
-    gravity: float = 9.81,
+    gravity=None,
     gauge: float = DEFAULT_GAUGE,
     visual: bool = True,
 ) -> MjcfModel:
@@ -401,6 +409,8 @@ def build_mjcf(
     if pose.shape != (4,):
         raise ValueError(f"pose must be (x, y, θ, z), shape (4,), got {pose.shape}")
     q0 = robot.configuration(pose)
+    gvec = robot.model.gravity.linear if gravity is None else [0.0, 0.0, -float(gravity)]
+    gvec = np.asarray(gvec, dtype=float)
     solref = default_solref(timestep) if solref is None else tuple(float(s) for s in solref)
     if len(solref) != 2:
         raise ValueError(f"solref must be (timeconst, dampratio) or (−stiffness, −damping), got {solref}")
@@ -442,14 +452,16 @@ def build_mjcf(
         for n, (a, b) in enumerate(robot.closure_frames, start=1)
     )
     motors = "\n".join(
-        f'    <motor name="M{i}" joint={quoteattr(j)} gear="1"/>' for i, j in enumerate(robot.motor_joints, start=1)
+        f'    <motor name="M{i}" joint={quoteattr(j)} gear="1"/>'
+        for i, j in enumerate(robot.motor_joints, start=1)
     )
     notes = [
         f"  massless bodies merged into their child: {merged}" if merged else "",
         (
             "  rotational-inertia gauges (null space of the mass matrix): "
             + "; ".join(
-                f"{s}: +{b:g}*I3" + (" (never rotates)" if d is None else f", {d}: -{b:g}*u*u^T (same rotation axis u)")
+                f"{s}: +{b:g}*I3"
+                + (" (never rotates)" if d is None else f", {d}: -{b:g}*u*u^T (same rotation axis u)")
                 for s, (d, b) in gauges.items()
             )
         )
@@ -463,7 +475,7 @@ def build_mjcf(
   (x, y, theta, z) = ({_vec(pose)}).
 {notes} -->
   <compiler angle="radian" autolimits="true" inertiafromgeom="false"/>
-  <option timestep="{_f(timestep)}" integrator="{integrator}" gravity="0 0 {_f(-gravity)}" jacobian="dense"
+  <option timestep="{_f(timestep)}" integrator="{integrator}" gravity="{_vec(gvec)}" jacobian="dense"
           solver="Newton" iterations="100" tolerance="1e-14">
     <flag contact="disable"/>
   </option>
@@ -507,8 +519,8 @@ def to_mjcf(params: PaminsaParameters | None = None, pose=None, **kwargs) -> str
     solref, solimp : sequence of float
         Of the 11 equalities (defaults: (2·timestep, 1) and (0.9999, 0.9999, 0.001, 0.5, 2),
         the stiffest MuJoCo accepts).
-    gravity : float
-        m/s² along −z (default 9.81).
+    gravity : float, optional
+        m/s² along −z (default: the Pinocchio model's gravity, ``params.g`` = 9.81 along −z).
     gauge : float
         Inertia b moved onto the point-mass sliders, kg·m² (a null term of the mass matrix).
     visual : bool

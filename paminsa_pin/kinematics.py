@@ -8,15 +8,17 @@ Jacobians and drifts: v_p = −J_p⁻¹ J_a q̇_a, a_p = −J_p⁻¹ (J_a q̈_a 
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pinocchio as pin
 import scipy.linalg
+from scipy.linalg.lapack import dgetrf as _getrf, dgetrs as _getrs
 
 from . import closures
 from ._arrays import as_batch, broadcast_rates, like_input
 from .exceptions import ConvergenceError, SingularityError, WorkspaceError
 from .geometry import (
-    BETA_OFF,
     actuation_jacobian,
     actuation_rates,
     direct_geometry,
@@ -160,29 +162,61 @@ def actuated_rates(robot: Paminsa, pose, pose_dot=None, pose_ddot=None):
     return tuple(like_input(x, single) for x in actuation_rates(robot.params, poses, pd, pdd, single=single))
 
 
+def _lu(Jp: np.ndarray):
+    """LU factors of J_p (scipy.linalg.lu_factor's LAPACK call without its wrappers)."""
+    lu, piv, info = _getrf(Jp)
+    if info < 0:
+        raise ValueError(f"illegal value in argument {-info} of getrf")
+    if info > 0:
+        warnings.warn(f"Diagonal number {info} is exactly zero. Singular matrix.", scipy.linalg.LinAlgWarning,
+                      stacklevel=3)
+    return lu, piv
+
+
 def closed_loop_states(robot: Paminsa, poses, pose_dot, pose_ddot, single=False, ws: Workspace | None = None):
     """Iterate over consistent states: yields ``(i, q, v, a, lu, J_a)`` per sample.
 
-    ``lu`` is the LU factorisation of the passive block J_p of the independent closure rows
-    (for the transposed solves of statics and dynamics), ``J_a`` their actuated block.
+    ``lu`` is the LU factorisation (``scipy.linalg.lu_factor`` format) of the passive block J_p
+    of the independent closure rows (for the transposed solves of statics and dynamics),
+    ``J_a`` their actuated block.
+
+    Per sample: one ``computeJointJacobians`` and closure evaluation give J; v follows; one
+    ``forwardKinematics(q, v, 0)`` and closure evaluation give the drift γ; a follows.
     """
     q = _tree_configurations(robot, poses, single)  # raises first for unassemblable poses
     check_regular(robot, poses, single)
     _, qa_d, qa_dd = actuation_rates(robot.params, poses, pose_dot, pose_ddot, single=single)
     ws = ws or robot._ws
+    m, d = robot.model, ws.data
     act, pas = robot.actuated_v, robot.passive_v
-    for i in range(poses.shape[0]):
-        J = closures.closure_jacobian(robot, q[i], ws)[robot.rows_for(q[i])]
-        lu = scipy.linalg.lu_factor(J[:, pas])
-        Ja = J[:, act]
-        v = np.zeros(robot.nv)
-        v[act] = qa_d[i]
-        v[pas] = -scipy.linalg.lu_solve(lu, Ja @ qa_d[i])
-        gamma = closures.drift(robot, q[i], v, ws)[robot.rows_for(q[i])]
-        a = np.zeros(robot.nv)
-        a[act] = qa_dd[i]
-        a[pas] = -scipy.linalg.lu_solve(lu, Ja @ qa_dd[i] + gamma)
-        yield i, q[i], v, a, lu, Ja
+    models, datas, pairs = closures.batch_buffers(robot, ws)
+    first = robot.first_row_set(q)
+    rows = robot._row_sets
+    pick_p = [np.ix_(r, pas) for r in rows]
+    pick_a = [np.ix_(r, act) for r in rows]
+    jacobian = pin.getConstraintsJacobian
+    zero = np.zeros(robot.nv)
+    n, nv = poses.shape[0], robot.nv
+    V, A = np.zeros((n, nv)), np.zeros((n, nv))
+    V[:, act], A[:, act] = qa_d, qa_dd
+    for i in range(n):
+        qi = q[i]
+        k = 0 if first[i] else 1
+        pin.computeJointJacobians(m, d, qi)
+        for cm, cd in pairs:
+            cm.calc(m, d, cd)
+        J = jacobian(m, d, models, datas)
+        lu = _lu(J[pick_p[k]])
+        Ja = J[pick_a[k]]
+        v = V[i]
+        v[pas] = -_getrs(lu[0], lu[1], Ja @ qa_d[i])[0]
+        pin.forwardKinematics(m, d, qi, v, zero)
+        for cm, cd in pairs:
+            cm.calc(m, d, cd)
+        gamma = np.concatenate([cd.constraint_acceleration_error for _, cd in pairs])[rows[k]]
+        a = A[i]
+        a[pas] = -_getrs(lu[0], lu[1], Ja @ qa_dd[i] + gamma)[0]
+        yield i, qi, v, a, lu, Ja
 
 
 def state(robot: Paminsa, pose, pose_dot=None, pose_ddot=None, ws: Workspace | None = None):
@@ -208,6 +242,3 @@ def state(robot: Paminsa, pose, pose_dot=None, pose_ddot=None, ws: Workspace | N
         q[i], v[i], a[i] = qi, vi, ai
     return like_input(q, single), like_input(v, single), like_input(a, single)
 
-
-__all__ = ["configuration", "forward_geometry", "state", "actuated_rates", "platform_pose", "check_regular",
-           "BETA_OFF"]

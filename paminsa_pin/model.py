@@ -101,20 +101,23 @@ class Paminsa:
                 z_rows.append(3 * (n - 1) + 2)
         return tuple(np.array(sorted(base + [z])) for z in z_rows)
 
-    def rows_for(self, q: np.ndarray) -> np.ndarray:
-        """The independent closure rows to use at tree configuration q (20 indices).
+    def first_row_set(self, q: np.ndarray) -> np.ndarray:
+        """Whether the first structural row set is the one to use, for q of shape (nq,) or (N, nq).
 
         The platform may tilt about the axis of leg 1's joint 5 (through P5_1 along n_1); the
         height row of the leg (2 or 3) whose P5 has the larger lever arm about that axis fixes it.
         """
-        beta1 = q[self.q_index["leg1_joint10"]] + BETA_OFF[0]
-        theta = q[self.q_index["leg1_joint6"]] + beta1
-        n1 = np.array([np.sin(beta1), -np.cos(beta1)])
-        lever = []
-        for g in GAMMA[1:]:
-            d = np.array([np.cos(theta + g) - np.cos(theta + GAMMA[0]), np.sin(theta + g) - np.sin(theta + GAMMA[0])])
-            lever.append(abs(d[0] * n1[1] - d[1] * n1[0]))
-        return self._row_sets[0] if lever[0] >= lever[1] else self._row_sets[1]
+        q = np.atleast_2d(q)
+        beta1 = q[:, self.q_index["leg1_joint10"]] + BETA_OFF[0]
+        theta = q[:, self.q_index["leg1_joint6"]] + beta1
+        n1x, n1y = np.sin(beta1), -np.cos(beta1)
+        c1, s1 = np.cos(theta + GAMMA[0]), np.sin(theta + GAMMA[0])
+        lever = [np.abs((np.cos(theta + g) - c1) * n1y - (np.sin(theta + g) - s1) * n1x) for g in GAMMA[1:]]
+        return lever[0] >= lever[1]
+
+    def rows_for(self, q: np.ndarray) -> np.ndarray:
+        """The independent closure rows (20 indices) to use at one tree configuration q (nq,)."""
+        return self._row_sets[0] if self.first_row_set(q)[0] else self._row_sets[1]
 
     # ------------------------------------------------------------------ construction helpers
     def _point_anchor(self, frame_a: str, frame_b: str) -> pin.PointAnchorConstraintModel:

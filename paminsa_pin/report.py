@@ -154,10 +154,11 @@ def run_report(params: PaminsaParameters | None = None, out: str | Path = "repor
         except ImportError:
             with_mujoco = False
     if with_mujoco:
-        from .validate import run_validation
+        from .validate import comparison_figure, run_validation
 
-        numbers["mujoco"] = run_validation(robot, traj, figure=out / "mujoco_validation.png")
-        files["mujoco_validation"] = "mujoco_validation.png"
+        results = run_validation(robot, traj, with_pd=False)
+        numbers["mujoco"] = results.summary()
+        files["mujoco_validation"] = comparison_figure(results, out / "mujoco_validation.png").name
     bar.update()
     bar.close()
 
@@ -243,6 +244,19 @@ def _markdown(n: dict) -> str:
     if "mujoco" in n:
         mj = n["mujoco"]
         lines += ["", "## MuJoCo cross-validation (the role ADAMS plays in the paper)", ""]
-        lines += [f"- {k}: {_fmt(v) if isinstance(v, float) else v}" for k, v in mj.items()]
+        rel = ", ".join(f"{x:.1e}" for x in mj["inverse_dynamics_relative_error"])
+        err = ", ".join(f"{x:.1e}" for x in mj["replay_max_error"])
+        lines += [
+            "| comparison | M1 | M2 | M3 | M4 |",
+            "|---|---|---|---|---|",
+            f"| MuJoCo mj_inverse projected vs ours, relative ({mj['inverse_dynamics_samples']} samples) | "
+            + rel.replace(", ", " | ") + " |",
+            f"| MuJoCo replay ({mj['replay_feedback']} feedback, h = {mj['replay_timestep_s']:g} s), "
+            "max abs q_a error [rad, m] | " + err.replace(", ", " | ") + " |",
+            "",
+            f"MJCF read back by Pinocchio: mass matrix max abs difference "
+            f"{mj['mass_matrix_max_abs_difference']:.1e} (scale {mj['mass_matrix_scale']:.3g}); closure "
+            f"violation during the replay ≤ {mj['replay_closure_violation_m']:.1e} m.",
+        ]
         lines += ["", "![mujoco](mujoco_validation.png)"]
     return "\n".join(lines) + "\n"

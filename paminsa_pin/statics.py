@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
-import scipy.linalg
+from scipy.linalg.lapack import dgetrf as _getrf, dgetrs as _getrs
 
 from . import closures
 from ._arrays import as_batch, like_input
@@ -77,8 +77,15 @@ def _gravity_terms(robot: Paminsa, q: np.ndarray, payload: Payload | None, ws) -
 def _project(robot: Paminsa, J_rows: np.ndarray, b: np.ndarray) -> np.ndarray:
     """τ_a = b_a − J_aᵀ J_p⁻ᵀ b_p on the independent rows (actuated/passive split)."""
     act, pas = robot.actuated_v, robot.passive_v
-    f = scipy.linalg.solve(J_rows[:, pas].T, b[pas])
-    return b[act] - J_rows[:, act].T @ f
+    return b[act] - J_rows[:, act].T @ _solve(J_rows[:, pas].T, b[pas])
+
+
+def _solve(M: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """M x = b by LAPACK getrf/getrs (scipy.linalg.solve's LU without its wrappers)."""
+    lu, piv, info = _getrf(M)
+    if info > 0:
+        raise np.linalg.LinAlgError("Matrix is singular.")
+    return _getrs(lu, piv, b)[0]
 
 
 def static_torques(robot: Paminsa, pose, payload: Payload | None = None) -> np.ndarray:
@@ -100,10 +107,23 @@ def static_torques(robot: Paminsa, pose, payload: Payload | None = None) -> np.n
     q = _tree_configurations(robot, poses, single)  # raises first for unassemblable poses
     check_regular(robot, poses, single)
     ws = robot._ws
+    m, d = robot.model, ws.data
+    act, pas = robot.actuated_v, robot.passive_v
+    models, datas, pairs = closures.batch_buffers(robot, ws)
+    first, rows = robot.first_row_set(q), robot._row_sets
+    # the passive/actuated columns of either row set, picked from the stacked Jacobian at once
+    pick_p = [np.ix_(r, pas) for r in rows]
+    pick_a = [np.ix_(r, act) for r in rows]
     out = np.empty((poses.shape[0], 4))
     for i in range(poses.shape[0]):
-        J = closures.closure_jacobian(robot, q[i], ws)[robot.rows_for(q[i])]
-        out[i] = _project(robot, J, _gravity_terms(robot, q[i], payload, ws))
+        qi = q[i]
+        k = 0 if first[i] else 1
+        pin.computeJointJacobians(m, d, qi)
+        for cm, cd in pairs:
+            cm.calc(m, d, cd)
+        J = pin.getConstraintsJacobian(m, d, models, datas)
+        b = pin.computeGeneralizedGravity(m, d, qi) if payload is None else _gravity_terms(robot, qi, payload, ws)
+        out[i] = b[act] - J[pick_a[k]].T @ _solve(J[pick_p[k]].T, b[pas])
     return like_input(out, single)
 
 

@@ -55,7 +55,9 @@ def _mujoco():
     try:
         import mujoco
     except ImportError as exc:  # pragma: no cover - depends on the environment
-        raise ImportError("MuJoCo is needed for paminsa_pin.validate: pip install paminsa-pin[mujoco]") from exc
+        raise ImportError(
+            "MuJoCo is needed for paminsa_pin.validate: pip install paminsa-pin[mujoco]"
+        ) from exc
     return mujoco
 
 
@@ -112,7 +114,7 @@ class MujocoMachine:
             mujoco.mj_fwdPosition(m, d)
             n = d.nefc
             if n == 0:
-                raise RuntimeError("MuJoCo produced no constraint rows: are the equalities active (eq_active)?")
+                raise RuntimeError("MuJoCo produced no constraint rows: are the equalities active?")
             types = np.asarray(d.efc_type[:n])
             if np.any(types != int(mujoco.mjtConstraint.mjCNSTR_EQUALITY)):
                 raise RuntimeError("unexpected non-equality constraint rows (contacts or limits?)")
@@ -155,7 +157,9 @@ def load_mujoco(robot: Paminsa, mjcf: str | None = None, **export_kwargs) -> Muj
         qpos_index[pm.idx_qs[j]] = m.jnt_qposadr[jid]
         dof_index[pm.idx_vs[j]] = m.jnt_dofadr[jid]
     if m.nq != pm.nq or m.nv != pm.nv or len(set(qpos_index)) != pm.nq:
-        raise ValueError(f"MuJoCo model nq = {m.nq}, nv = {m.nv} does not match the Pinocchio tree ({pm.nq}, {pm.nv})")
+        raise ValueError(
+            f"MuJoCo model nq = {m.nq}, nv = {m.nv} does not match the Pinocchio tree ({pm.nq}, {pm.nv})"
+        )
     act = np.array([m.jnt_dofadr[m.actuator_trnid[i, 0]] for i in range(m.nu)])
     expected = dof_index[robot.actuated_v]
     if m.nu != 4 or not np.array_equal(act, expected):
@@ -172,8 +176,8 @@ def subsample(n_total: int, n: int | None) -> np.ndarray:
 
 
 # ---------------------------------------------------------------------------- 1. inverse dynamics
-def mujoco_inverse_dynamics(robot: Paminsa, traj: Trajectory, *, samples=None, mj: MujocoMachine | None = None,
-                            return_residual: bool = False):
+def mujoco_inverse_dynamics(robot: Paminsa, traj: Trajectory, *, samples=None,
+                            mj: MujocoMachine | None = None, return_residual: bool = False):
     """Actuator efforts computed by MuJoCo along a trajectory, (N, 4).
 
     At every selected sample, the closed-loop state (q, v, a) of :meth:`Paminsa.state` is written
@@ -319,9 +323,10 @@ def _reduced_mass_matrix(robot: Paminsa, pose) -> np.ndarray:
     return E.T @ M @ E
 
 
-def mujoco_replay(robot: Paminsa, traj: Trajectory, duration: float = 2.0, *, timestep: float = DEFAULT_TIMESTEP,
-                  feedback: str = "none", bandwidth: float = 30.0, damping_ratio: float = 1.0, solref=None,
-                  solimp=DEFAULT_SOLIMP, mj: MujocoMachine | None = None) -> ReplayResult:
+def mujoco_replay(robot: Paminsa, traj: Trajectory, duration: float = 2.0, *,
+                  timestep: float = DEFAULT_TIMESTEP, feedback: str = "none", bandwidth: float = 30.0,
+                  damping_ratio: float = 1.0, solref=None, solimp=DEFAULT_SOLIMP,
+                  mj: MujocoMachine | None = None) -> ReplayResult:
     """Simulate the machine in MuJoCo (RK4, stiff equalities) driven by our efforts.
 
     The feedforward is our inverse dynamics evaluated exactly (``traj.at``) at the middle of each
@@ -340,21 +345,20 @@ def mujoco_replay(robot: Paminsa, traj: Trajectory, duration: float = 2.0, *, ti
         trajectory (errors grow like e^{6t}), so this measures the consistency of both models,
         amplified: along the paper-like trajectory it stays below 3e-6 (rad, m) over 2 s at
         h = 1e-4 s, but grows like h² (≈ 3e-4 at h = 1e-3 s), from the equalities' compliance
-        (solref time constant 2h) and the held controls. ``"pd"``: ctrl = τ_ff + K_p (q_a,ref − q_a) + K_d (q̇_a,ref − q̇_a), with K_p = ω² M_r,
+        (solref time constant 2h) and the held controls.
+        ``"pd"``: ctrl = τ_ff + K_p (q_a,ref − q_a) + K_d (q̇_a,ref − q̇_a), with K_p = ω² M_r,
         K_d = 2ζω M_r, M_r = EᵀME the actuator-space inertia at the initial pose (ω =
         ``bandwidth`` rad/s, ζ = ``damping_ratio``): ≤ 5e-7 even at h = 1e-3 s.
     solref, solimp : sequence of float
         Override the equalities' parameters of the compiled model.
     mj : MujocoMachine, optional
-        A compiled machine (its options are modified in place).
+        A compiled machine (its timestep, integrator and equality parameters are set for the run
+        and restored afterwards).
 
     Returns
     -------
     ReplayResult
     """
-    from .dynamics import inverse_dynamics
-    from .geometry import actuation_rates
-
     mujoco = _mujoco()
     if feedback not in ("pd", "none"):
         raise ValueError(f"feedback must be 'pd' or 'none', got {feedback!r}")
@@ -363,14 +367,28 @@ def mujoco_replay(robot: Paminsa, traj: Trajectory, duration: float = 2.0, *, ti
     t_start = time.perf_counter()
     mj = mj or load_mujoco(robot, timestep=timestep)
     m, d = mj.model, mj.data
-    m.opt.timestep = timestep
-    m.opt.integrator = int(mujoco.mjtIntegrator.mjINT_RK4)
     solref = default_solref(timestep) if solref is None else tuple(solref)
     solimp = tuple(solimp)
+    saved = (m.opt.timestep, m.opt.integrator, m.eq_solref.copy(), m.eq_solimp.copy(), m.eq_active0.copy())
+    m.opt.timestep = timestep
+    m.opt.integrator = int(mujoco.mjtIntegrator.mjINT_RK4)
     m.eq_solref[:] = solref
     m.eq_solimp[:] = solimp
     m.eq_active0[:] = 1
+    try:
+        return _replay(robot, traj, mj, duration, timestep, feedback, bandwidth, damping_ratio, solref,
+                       solimp, t_start)
+    finally:  # leave a shared machine as it was
+        m.opt.timestep, m.opt.integrator = saved[0], saved[1]
+        m.eq_solref[:], m.eq_solimp[:], m.eq_active0[:] = saved[2], saved[3], saved[4]
 
+
+def _replay(robot, traj, mj, duration, timestep, feedback, bandwidth, damping_ratio, solref, solimp, t_start):
+    from .dynamics import inverse_dynamics
+    from .geometry import actuation_rates
+
+    mujoco = _mujoco()
+    m, d = mj.model, mj.data
     n = int(round(duration / timestep))
     t = np.arange(n + 1) * timestep
     # feedforward at mid-steps; after the end of the motion the holding efforts are constant
@@ -567,7 +585,8 @@ def pinocchio_from_mjcf(mjcf, robot: Paminsa | None = None, traj: Trajectory | N
         tau[i] = b[act] - J[:, act].T @ lam
     ours = inverse_dynamics(robot, P, Pd, Pdd)
     rel = np.abs(tau - ours).max(axis=0) / np.abs(ours).max(axis=0)
-    return PinocchioMjcfComparison(mm, cms, q_index, v_index, merr, mscale, resid, rel, qs.shape[0], tau, ours)
+    return PinocchioMjcfComparison(mm, cms, q_index, v_index, merr, mscale, resid, rel, qs.shape[0],
+                                   tau, ours)
 
 
 # ---------------------------------------------------------------------------- all three, and the figure
@@ -632,20 +651,18 @@ def comparison_figure(results: ValidationResults, path) -> Path:
     |q_a − q_a,ref| of the MuJoCo replay driven by our efforts (log scale; solid: the main
     replay, dashed: the PD-closed one if run).
     """
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure  # no pyplot: no global backend or figure state
 
     idr, rep = results.inverse_dynamics, results.replay
-    fig = plt.figure(figsize=(11, 9), constrained_layout=True)
+    fig = Figure(figsize=(11, 9), layout="constrained")
     gs = fig.add_gridspec(3, 2, height_ratios=(1, 1, 1.1))
     step = max(1, idr.t.size // 40)
     for k in range(4):
         ax = fig.add_subplot(gs[k // 2, k % 2])
         ax.plot(idr.t, idr.ours[:, k], "-", color="C0", lw=1.6, label="paminsa-pin (Pinocchio)")
         ax.plot(idr.t[::step], idr.mujoco[::step, k], "o", ms=4, mfc="none", color="C3", label="MuJoCo")
-        ax.set_title(f"{_LABELS[k].split()[0]}: max |Δτ|/max|τ| = {idr.relative_error[k]:.1e}", fontsize=10)
+        ax.set_title(f"{_LABELS[k].split()[0]}: max |Δτ|/max|τ| = {idr.relative_error[k]:.1e}",
+                     fontsize=10)
         ax.set_ylabel(_LABELS[k])
         ax.set_xlabel("t [s]")
         ax.grid(alpha=0.3)
@@ -678,5 +695,4 @@ def comparison_figure(results: ValidationResults, path) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120)
-    plt.close(fig)
     return path

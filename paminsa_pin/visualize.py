@@ -25,13 +25,17 @@ Facts of meshcat 0.3.2 this module works around (all checked with headless Chrom
   eye − target in ``/Cameras/default/rotated/<object>``: the picture is exactly the view from
   ``eye`` towards ``target`` and the mouse orbits about ``target``.
 * ``Visualizer.close()`` raises: :meth:`Viewer.close` stops the server it started by its pid.
+* Colour **can** be animated: a ``"material.color"`` track of type ``"color"`` (three.js binding
+  ``.material.color``), but on the mesh itself, which meshcat keeps at ``<node>/<object>``
+  under the node whose transform is set (on ``<node>`` the binding fails: a Group has no
+  material). :meth:`Viewer.play` animates the B10 colours that way; transforms and scales are
+  animated on the nodes.
 * The server stores ``set_animation`` at the root of its scene tree, so ``static_html()`` and a
-  browser that connects later receive the animation *before* the objects it animates, and it
-  binds to nothing. :meth:`Viewer.play` sends it under a node created after the objects (the
-  browser ignores a command's path for animations), and :meth:`Viewer.save_html` replays the
-  commands of the page strictly in order.
-* Colour **can** be animated: a ``"material.color"`` track of type ``"color"`` on a mesh path
-  (three.js property binding ``.material.color``), as :meth:`Viewer.play` does for the B10 bars.
+  browser that connects later receive the animation *before* the objects it animates: tracks on
+  ``<object>`` meshes then bind to placeholders that ``set_object`` replaces (the colours never
+  change). :meth:`Viewer.play` sends the animation under a top-level node created after the
+  objects (the browser ignores that path for animations), and :meth:`Viewer.save_html` also
+  replays the page's commands strictly in order.
 """
 
 from __future__ import annotations
@@ -53,7 +57,6 @@ import numpy as np
 import pinocchio as pin
 import umsgpack
 import zmq
-from meshcat.commands import SetAnimation
 from pinocchio.visualize import MeshcatVisualizer
 
 from ._arrays import as_batch
@@ -69,8 +72,8 @@ __all__ = [
 ]
 
 #: default camera: the nominal platform centre seen from the front right, above the guides (m)
-DEFAULT_TARGET = (0.0, 0.0, -0.2)
-DEFAULT_EYE = (1.0, -1.25, 0.35)
+DEFAULT_TARGET = (0.0, 0.0, -0.3)
+DEFAULT_EYE = (0.85, -1.05, 0.05)
 #: meshcat node (under ``/meshcat``) of the robot geometry; markers go under ``ROOT + "_markers"``
 ROOT = "paminsa"
 #: the URDF's platform material (magenta), rgba
@@ -92,9 +95,57 @@ def effort_colors(u) -> np.ndarray:
     would be the purple of the platform. ``u`` is clipped to [0, 1]; returns shape ``u.shape + (3,)``.
     """
     u = np.clip(np.asarray(u, dtype=float), 0.0, 1.0)
-    stops = np.array([[0.23, 0.30, 0.75], [0.87, 0.87, 0.87], [0.71, 0.02, 0.15]])
+    stops = np.array([[0.23, 0.30, 0.75], [0.87, 0.87, 0.87], [0.80, 0.0, 0.0]])
     x = np.array([0.0, 0.5, 1.0])
     return np.stack([np.interp(u, x, stops[:, c]) for c in range(3)], axis=-1)
+
+
+def _mp_header(n: int, small: int, b16: int, b32: int, fix_limit: int = 16) -> bytes:
+    if n < fix_limit:
+        return bytes([small | n])
+    if n < 1 << 16:
+        return bytes([b16]) + n.to_bytes(2, "big")
+    return bytes([b32]) + n.to_bytes(4, "big")
+
+
+def _mp_array(n: int) -> bytes:
+    return _mp_header(n, 0x90, 0xDC, 0xDD)
+
+
+def _mp_map(n: int) -> bytes:
+    return _mp_header(n, 0x80, 0xDE, 0xDF)
+
+
+def _mp_keys(times: np.ndarray, values: np.ndarray) -> bytes:
+    """msgpack of ``[{"time": t_i, "value": [v_i0, v_i1, …]}, …]`` (float64), built with numpy."""
+    k, m = values.shape
+    fields = [("map", "u1"), ("tk", "S5"), ("tm", "u1"), ("t", ">f8"), ("vk", "S6"), ("arr", "u1")]
+    for j in range(m):
+        fields += [(f"m{j}", "u1"), (f"v{j}", ">f8")]
+    rec = np.zeros(k, dtype=np.dtype(fields))
+    rec["map"], rec["tk"], rec["tm"], rec["t"] = 0x82, b"\xa4time", 0xCB, times
+    rec["vk"], rec["arr"] = b"\xa5value", 0x90 | m
+    for j in range(m):
+        rec[f"m{j}"], rec[f"v{j}"] = 0xCB, values[:, j]
+    return _mp_array(k) + rec.tobytes()
+
+
+def _pack_set_animation(anim, path: str, play: bool, repetitions: int) -> bytes:
+    """The msgpack of ``meshcat.commands.SetAnimation(anim, play, repetitions).lower()`` with
+    ``path`` as its path (the message u-msgpack gives, numbers as float64), the key frames packed
+    by numpy: pure-Python u-msgpack takes seconds for a 1 kHz trajectory."""
+    pk = umsgpack.packb
+    out = [_mp_map(4), pk("type"), pk("set_animation"), pk("animations"), _mp_array(len(anim.clips))]
+    for p, clip in anim.clips.items():
+        out += [_mp_map(2), pk("path"), pk(p.lower()), pk("clip"), _mp_map(3), pk("fps"), pk(clip.fps),
+                pk("name"), pk(str(clip.name)), pk("tracks"), _mp_array(len(clip.tracks))]
+        for trk in clip.tracks.values():
+            values = np.asarray(trk.values, dtype=float).reshape(len(trk.frames), -1)
+            out += [_mp_map(3), pk("name"), pk("." + trk.name), pk("type"), pk(str(trk.jstype)), pk("keys"),
+                    _mp_keys(np.asarray(trk.frames, dtype=float), values)]
+    out += [pk("options"), _mp_map(2), pk("play"), pk(bool(play)), pk("repetitions"), pk(int(repetitions)),
+            pk("path"), pk(path)]
+    return b"".join(out)
 
 
 def _vec3(value, name: str) -> np.ndarray:
@@ -138,9 +189,11 @@ class Viewer:
         (7000/6000 or the next ones), print ``meshcat viewer: <web url>`` and stop it in
         :meth:`close`. Otherwise the **ZMQ URL** of a running server, e.g.
         ``"tcp://127.0.0.1:6000"`` (the ``zmq_url`` that ``meshcat-server`` prints, or
-        :attr:`zmq_url` of another Viewer); the server is attached to and never stopped. A web
-        URL (``http://…/static/``) is refused with a ValueError: the ZMQ port cannot be derived
-        from it.
+        :attr:`zmq_url` of another Viewer); the server is attached to and never stopped. The
+        scene is shared: attaching (re)loads the robot under the same paths, sets the default
+        view and draws the nominal pose. A web URL (``http://…/static/``) is refused with a
+        ValueError (the ZMQ port cannot be derived from it); a server that does not answer
+        within ``timeout`` gives a ConnectionError.
     show_cut_frames : bool
         Also draw a small yellow sphere (radius 16 mm) at every closure frame ``closedloopN_A``.
     open_browser : bool
@@ -169,6 +222,9 @@ class Viewer:
         self.robot = robot
         self.animation = None
         self.animation_times = None
+        self._efforts_shown = False
+        if isinstance(timeout, bool) or not (isinstance(timeout, (int, float)) and timeout > 0):
+            raise ValueError(f"timeout must be a number > 0 (s), got {timeout!r}")
         if url is not None:
             if not isinstance(url, str) or not url.startswith(("tcp://", "ipc://")):
                 raise ValueError(
@@ -183,9 +239,16 @@ class Viewer:
         self.zmq_url = self.vis.window.zmq_url
         self.url = self.vis.url()
         print(f"meshcat viewer: {self.url}")
+        try:
+            self._build(robot, show_cut_frames)
+        except BaseException:
+            self.close()
+            raise
         if open_browser:
             self.vis.open()
 
+    def _build(self, robot: Paminsa, show_cut_frames: bool) -> None:
+        """Load the robot and the markers, set the default view, draw the nominal pose."""
         self.viz = MeshcatVisualizer(robot.model, robot.collision_model, robot.visual_model)
         self.viz.initViewer(viewer=self.vis)
         self.viz.loadViewerModel(rootNodeName=ROOT)
@@ -195,6 +258,9 @@ class Viewer:
         self._b10 = {k: [i for i, g in enumerate(robot.visual_model.geometryObjects)
                          if frames[g.parentFrame].name == f"leg{k}_B10"] for k in (1, 2, 3)}
         self._carriage_frame = robot.model.getFrameId("carriage")
+        self._scales = {node: np.asarray(g.meshScale, dtype=float)
+                        for node, g in zip(self._visual_nodes, robot.visual_model.geometryObjects)
+                        if not np.allclose(g.meshScale, 1.0)}
         self._markers = f"{ROOT}_markers"
         self._draw_triad()
         self.show_cut_frames = bool(show_cut_frames)
@@ -260,22 +326,23 @@ class Viewer:
 
     # ------------------------------------------------------------------ drawing
     def _placements(self, q: np.ndarray):
-        """Homogeneous transforms of the visuals, the platform, the carriage and the cut frames."""
+        """World placements (pin.SE3) of the visual nodes, platform triad and cut frames, and the carriage."""
         m, d = self.viz.model, self.viz.data
         pin.forwardKinematics(m, d, q)
         pin.updateFramePlacements(m, d)
         pin.updateGeometryPlacements(m, d, self.viz.visual_model, self.viz.visual_data)
-        out = {}
-        for g, node, M in zip(self.viz.visual_model.geometryObjects, self._visual_nodes,
-                              self.viz.visual_data.oMg):
-            T = M.homogeneous.copy()
-            T[:3, :3] = T[:3, :3] * np.asarray(g.meshScale)[None, :]
-            out[node] = T
-        out[f"{self._markers}/platform_frame"] = d.oMf[self.robot.platform_frame].homogeneous.copy()
+        out = {node: M.copy() for node, M in zip(self._visual_nodes, self.viz.visual_data.oMg)}
+        out[f"{self._markers}/platform_frame"] = d.oMf[self.robot.platform_frame].copy()
         for name, fid in self._cut_frames:
-            out[f"{self._markers}/cut_frames/{name}"] = d.oMf[fid].homogeneous.copy()
-        carriage = d.oMf[self._carriage_frame].homogeneous.copy()
-        return out, carriage
+            out[f"{self._markers}/cut_frames/{name}"] = d.oMf[fid].copy()
+        return out, d.oMf[self._carriage_frame].copy()
+
+    def _homogeneous(self, node: str, M: pin.SE3) -> np.ndarray:
+        T = M.homogeneous.copy()
+        scale = self._scales.get(node)
+        if scale is not None:
+            T[:3, :3] = T[:3, :3] * scale[None, :]
+        return T
 
     def display(self, pose) -> np.ndarray:
         """Draw the machine at platform pose (x, y, θ, z) (m, m, rad, m); returns the tree q (24,).
@@ -289,8 +356,8 @@ class Viewer:
             raise ValueError(f"pose must have shape (4,), got {np.shape(pose)}")
         q = np.asarray(self.robot.configuration(arr[0]))
         placements, _ = self._placements(q)
-        for node, T in placements.items():
-            self.vis[node].set_transform(T)
+        for node, M in placements.items():
+            self.vis[node].set_transform(self._homogeneous(node, M))
         self.pose = arr[0].copy()
         return q
 
@@ -307,8 +374,10 @@ class Viewer:
             Actuator efforts (M1, M2, M3 in N·m, M4 in N) at the samples; True computes them
             with :func:`paminsa_pin.dynamics.inverse_dynamics`. Shown as animated properties:
             the B10 bar of leg k takes the colour :func:`effort_colors` of |τ_k| / max_t |τ_k|
-            (blue: 0, red: the peak), and a vertical bar on the M4 carriage has the length
-            0.3 m · τ4 / max_t |τ4| (up for an upward force) and the colour of |τ4| / max_t |τ4|.
+            (blue: 0, grey: half, red: the peak; a ``material.color`` track), and a vertical bar
+            on the M4 carriage has the length 0.3 m · τ4 / max_t |τ4| (a ``scale`` track; up for
+            an upward force) and the colour of |τ4| / max_t |τ4|. Without efforts the B10 bars
+            get their URDF colour back and the M4 bar is removed.
         fps : float, optional
             Frame rate of the animation, Hz. Default: min(rate, 30). At the trajectory's own
             rate the samples are used as they are; otherwise poses (and efforts) are linearly
@@ -319,9 +388,10 @@ class Viewer:
         Returns
         -------
         meshcat.animation.Animation
-            Its ``default_framerate`` is ``fps`` and every key frame number is t·fps, so the key
-            times (frame / fps) are the times t in seconds and the animation lasts exactly
-            ``t[-1]`` = ``trajectory.duration`` (see :attr:`animation_duration`).
+            Its ``default_framerate`` (and every clip's fps) is ``fps`` and the key frame
+            numbers are t·fps, so the browser's key times (frame / fps) are the times t in
+            seconds: the animation starts at t[0] and lasts until t[-1] = ``trajectory.duration``
+            (:attr:`animation_duration`; :attr:`animation_times` holds the key times).
         """
         self._check_open()
         t = np.asarray(getattr(trajectory, "t", None), dtype=float)
@@ -331,7 +401,10 @@ class Viewer:
         if not np.all(np.isfinite(t)) or t[0] < 0 or (t.size > 1 and np.any(np.diff(t) <= 0)):
             raise ValueError("trajectory.t must be finite, ≥ 0 and strictly increasing (s)")
         n = t.size
-        rate = float(getattr(trajectory, "rate", 0.0) or ((n - 1) / (t[-1] - t[0]) if n > 1 else 30.0))
+        rate = getattr(trajectory, "rate", None)
+        if rate is None:
+            rate = (n - 1) / (t[-1] - t[0]) if n > 1 else 30.0
+        rate = float(rate)
         if fps is None:
             fps = min(rate, 30.0)
         if isinstance(fps, bool) or not (isinstance(fps, (int, float)) and math.isfinite(fps) and fps > 0):
@@ -345,11 +418,12 @@ class Viewer:
             from .dynamics import inverse_dynamics
 
             tau = np.asarray(inverse_dynamics(self.robot, poses, getattr(trajectory, "pose_dot", None),
-                                              getattr(trajectory, "pose_ddot", None)))
+                                              getattr(trajectory, "pose_ddot", None))).reshape(n, 4)
         elif efforts is not None and efforts is not False:
             tau, _ = as_batch(efforts, "efforts")
             if tau.shape[0] != n:
-                raise ValueError(f"efforts must have shape ({n}, 4) like the trajectory, got {np.shape(efforts)}")
+                raise ValueError(f"efforts must have shape ({n}, 4) like the trajectory, "
+                                 f"got {np.shape(efforts)}")
 
         if fps == rate:
             times, frame_poses, frame_tau = t, poses, tau
@@ -365,46 +439,61 @@ class Viewer:
                                                            axis=1)
         q = np.asarray(self.robot.configuration(frame_poses)).reshape(-1, self.robot.nq)
 
+        # world placements of every animated node at every frame
+        nf = times.size
+        position, quaternion, carriage = {}, {}, np.empty((nf, 4, 4))
+        for i, qi in enumerate(q):
+            placements, c = self._placements(qi)
+            carriage[i] = c.homogeneous
+            for node, M in placements.items():
+                if node not in position:
+                    position[node], quaternion[node] = np.empty((nf, 3)), np.empty((nf, 4))
+                position[node][i] = M.translation
+                quaternion[node][i] = pin.Quaternion(M.rotation).coeffs()  # x, y, z, w as three.js
+
         anim = meshcat.animation.Animation(default_framerate=fps)
+        frames = times * fps
+
+        def track(node: str, prop: str, jstype: str, values: np.ndarray) -> None:
+            path = self.vis[node].path
+            clip = anim.clips.setdefault(path, meshcat.animation.AnimationClip(fps=fps))
+            clip.tracks[prop] = meshcat.animation.AnimationTrack(prop, jstype, frames.tolist(),
+                                                                 values.tolist())
+
+        for node in position:
+            track(node, "position", "vector3", position[node])
+            track(node, "quaternion", "quaternion", quaternion[node])
+
         m4 = f"{self._markers}/m4_effort"
         if frame_tau is not None:
             peak = np.abs(tau).max(axis=0)
             u = np.divide(np.abs(frame_tau), peak, out=np.zeros_like(frame_tau), where=peak > 0)
             colors = effort_colors(u)
-            s4 = np.divide(frame_tau[:, 3], peak[3], out=np.zeros(len(times)), where=peak[3] > 0)
+            for k in (1, 2, 3):
+                for g in self._b10[k]:
+                    track(f"{self._visual_nodes[g]}/<object>", "material.color", "color", colors[:, k - 1])
+            s4 = np.divide(frame_tau[:, 3], peak[3], out=np.zeros(nf), where=peak[3] > 0)
             s4 = np.where(np.abs(s4) < _MIN_SCALE, _MIN_SCALE, s4)
             bar = self.vis[f"{m4}/bar/shape"]
             bar.set_object(mg.Box([_M4_BAR_WIDTH, _M4_BAR_WIDTH, _M4_BAR_LENGTH]),
                            mg.MeshLambertMaterial(color=0xCC3311))
             bar.set_transform(tf.translation_matrix([0.0, 0.0, _M4_BAR_LENGTH / 2]))
-        else:
+            top = carriage[:, :3, 3] + carriage[:, :3, 2] * 0.01  # on the carriage plate (20 mm thick)
+            track(m4, "position", "vector3", top)
+            track(f"{m4}/bar", "scale", "vector3", np.stack([np.ones(nf), np.ones(nf), s4], axis=1))
+            track(f"{m4}/bar/shape/<object>", "material.color", "color", colors[:, 3])
+        elif self._efforts_shown:  # back to the URDF colours, no M4 bar
             self.vis[m4].delete()
-            for k in (1, 2, 3):  # back to the URDF colours after an effort animation
+            for k in (1, 2, 3):
                 for i in self._b10[k]:
                     rgba = [float(c) for c in self.robot.visual_model.geometryObjects[i].meshColor]
                     self.vis[self._visual_nodes[i]].set_property("color", rgba)
+        self._efforts_shown = frame_tau is not None
 
-        for i, (ti, qi) in enumerate(zip(times, q)):
-            frame = anim.at_frame(self.vis, float(ti * fps))
-            placements, carriage = self._placements(qi)
-            for node, T in placements.items():
-                frame[node].set_transform(T)
-            if frame_tau is not None:
-                for k in (1, 2, 3):
-                    for g in self._b10[k]:
-                        frame[self._visual_nodes[g]].set_property("material.color", "color",
-                                                                  [float(c) for c in colors[i, k - 1]])
-                top = carriage @ tf.translation_matrix([0.0, 0.0, 0.01])  # on the carriage plate
-                frame[m4].set_transform(top)
-                frame[f"{m4}/bar"].set_property("scale", "vector3", [1.0, 1.0, float(s4[i])])
-                frame[f"{m4}/bar/shape"].set_property("material.color", "color",
-                                                      [float(c) for c in colors[i, 3]])
-
-        cmd = SetAnimation(anim, play=True, repetitions=repetitions)
-        data = cmd.lower()
-        data["path"] = _ANIMATION_NODE  # see the module docstring: stored after the objects
         win = self.vis.window
-        win.zmq_socket.send_multipart([b"set_animation", data["path"].encode("utf-8"), umsgpack.packb(data)])
+        # stored under a top-level node created after the objects: see the module docstring
+        win.zmq_socket.send_multipart([b"set_animation", _ANIMATION_NODE.encode("utf-8"),
+                                       _pack_set_animation(anim, _ANIMATION_NODE, True, repetitions)])
         win.zmq_socket.recv()
         self.animation = anim
         self.animation_times = np.asarray(times, dtype=float)
@@ -494,13 +583,11 @@ def _sequential_commands(html: str) -> str:
     if not blobs:
         return html
 
-    def kind(b64: str) -> str:
-        try:
-            return str(umsgpack.unpackb(base64.b64decode(b64)).get("type", ""))
-        except Exception:
-            return ""
+    def is_animation(b64: str) -> bool:  # meshcat commands start with their "type" entry
+        head = base64.b64decode(b64[:64])
+        return b"\xa4type\xadset_animation" in head[:24]
 
-    ordered = [b for b in blobs if kind(b) != "set_animation"] + [b for b in blobs if kind(b) == "set_animation"]
+    ordered = [b for b in blobs if not is_animation(b)] + [b for b in blobs if is_animation(b)]
     replay = (
         "(async () => {\n  const blobs = [\n"
         + ",\n".join(f'    "{b}"' for b in ordered)

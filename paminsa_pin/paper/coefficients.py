@@ -61,8 +61,9 @@ TYPOS: tuple[Typo, ...] = (
     Typo("eq14_signs", "eq. (14)", "− M_c10·sin²ψ_k and − M_c12·sin²φ_k",
          "+ M_c10·sin²ψ_k and + M_c12·sin²φ_k", ("T_rot: θ̇_k² terms",), True, True, "§8.6"),
     Typo("eq13_Mc6", "eq. (13)",
-         "M_c6·Ż, linear (kg·m/s: not an energy; it changes T but not the Lagrange equations); "
-         "opt-in only: the specification's verbatim T (0.581375 J) has M_c6·Ż²",
+         "M_c6·Ż, linear (kg·m/s: not an energy). It drops the inertia 2·M_c6·Z̈ per leg from "
+         "M4's force (a linear term with a constant weight adds nothing to eq. (15)); opt-in "
+         "only: the specification's verbatim T (0.581375 J) has M_c6·Ż²",
          "M_c6·Ż²", ("T_trans: M_c6 term",), True, False, "§8.4"),
     Typo("Mc3_wrapped_line", "Appendix 3, M_c3",
          "alternative layout reading: wrapped second line '+ m_B7/(4k²) + m_B8/4' outside the "
@@ -132,7 +133,9 @@ def base_coefficients(params: PaminsaParameters, typos: Iterable[str] = ()) -> d
         + mB3 * (k - 2) ** 2 / (2 * k * (k - 1)) ** 2 + mB4 / 4
         + mB7 * (k + 1) ** 2 / (2 * k * (k - 1)) ** 2 + mB8 / (2 * (k - 1)) ** 2
     )  # fmt: skip
-    c["M_c2"] = 0.5 * ((m2 + m3 + m4 + m7) / k**2 + m5 + (mB1 + mB7) / (4 * k**2) + (mB2 + mB3) / k**2 + mB4 / 4)
+    c["M_c2"] = 0.5 * (
+        (m2 + m3 + m4 + m7) / k**2 + m5 + (mB1 + mB7) / (4 * k**2) + (mB2 + mB3) / k**2 + mB4 / 4
+    )
     c3_first = (k - 1) ** 2 * m4 / k**2 + m7 / k**2 + m9 + mB3 * (k - 2) ** 2 / (4 * k**2) + mB4 / 4
     c3_second = mB7 / (4 * k**2) + mB8 / 4
     c["M_c3"] = 0.5 * c3_first + (c3_second if "Mc3_wrapped_line" in t else 0.5 * c3_second)

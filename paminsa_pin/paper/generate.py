@@ -25,8 +25,10 @@ derivatives ẇ, ẅ follow by the chain rule step by step (forward mode). The L
 E_w = d/dt(∂L/∂ẇ) − ∂L/∂w, derived by sympy from T(w, ẇ) − V(w), and
 E_q = d/dt(∂L/∂q̇) − ∂L/∂q = (∂w/∂q)^T E_w (the Euler-Lagrange operator is covariant under the
 point map w(q)), accumulated step by step backwards (reverse mode). This is the same function
-as differentiating the fully expanded L(q, q̇), whose expansion would be ~5× larger; the tests
-check it against finite differences of L. ``sympy.cse`` removes repeated subexpressions.
+as differentiating the fully expanded L(q, q̇) (whose code is several times larger); the tests
+check it against finite differences of L. ``sympy.cse`` removes repeated subexpressions. In
+T, sin²ψ and cos²ψ are written through ψ = atan2(ψ_y, ψ_x), so no trigonometric call is left
+for the in-plane angles.
 """
 
 from __future__ import annotations
@@ -123,7 +125,9 @@ class Tape:
         for p in parents:
             g = sp.diff(expr, p)
             grads.append((p, g, [sp.diff(g, r) for r in parents]))
-        self.parents[sym] = [(p, self._reuse(sym, g), [self._reuse(sym, h) for h in hs]) for p, g, hs in grads]
+        self.parents[sym] = [
+            (p, self._reuse(sym, g), [self._reuse(sym, h) for h in hs]) for p, g, hs in grads
+        ]
         if parents:
             self.varying.add(sym)
         return sym
@@ -132,7 +136,7 @@ class Tape:
         """Write e with the step's own value: sqrt(u) → sym, u**(n/2) → sym**n."""
         ex = self.expr[sym]
         if isinstance(ex, sp.Pow) and ex.exp == sp.Rational(1, 2):
-            return sp.powsimp(e.xreplace({ex.base: sym**2}), force=True)
+            return e.xreplace({ex.base: sym**2})
         return e.xreplace({ex: sym})
 
     def values(self) -> list[tuple[sp.Symbol, sp.Expr]]:
@@ -181,7 +185,8 @@ def closures() -> tuple[sp.Expr, sp.Expr]:
     e1, e2, boff, gam = LEG
     k, R_pl, l_B5, l_B2 = PAR[:4]
     beta = thk + boff
-    s_k = (x + R_pl * sp.cos(th + gam) - e1) * sp.sin(beta) - (y + R_pl * sp.sin(th + gam) - e2) * sp.cos(beta)
+    x5, y5 = x + R_pl * sp.cos(th + gam), y + R_pl * sp.sin(th + gam)
+    s_k = (x5 - e1) * sp.sin(beta) - (y5 - e2) * sp.cos(beta)
     s_4 = (z + l_B5) / k - Z + l_B2
     return s_k, s_4
 
@@ -222,16 +227,18 @@ def leg_tape() -> tuple[Tape, dict]:
 
 # ----------------------------------------------------------------------------- code printing
 class _Printer(NumPyPrinter):
-    """NumPy printer writing 1/x**n and sqrt(x)**n instead of slow float powers."""
+    """NumPy printer avoiding numpy's slow general power: 1/x, x**2, x*x*x, sqrt(x)*x."""
 
     def _print_Pow(self, expr, rational=False):
         b, e = expr.base, expr.exp
         base = self.parenthesize(b, precedence(expr))
         if e.is_Integer and e < 0:
-            return f"(1/{base})" if e == -1 else f"(1/{base}**{-e})"
+            return f"(1/{self._print(sp.Pow(b, -e))})" if e != -1 else f"(1/{base})"
+        if e.is_Integer and 2 < e <= 4:
+            return "(" + "*".join([base] * int(e)) + ")"
         if e.is_Rational and e.q == 2 and abs(e.p) != 1:
-            s = f"numpy.sqrt({self._print(b)})**{abs(e.p)}"
-            return f"(1/{s})" if e < 0 else f"({s})"
+            s = self._print(sp.sqrt(b) * sp.Pow(b, (abs(e.p) - 1) // 2))
+            return f"(1/({s}))" if e < 0 else f"({s})"
         return super()._print_Pow(expr, rational=rational)
 
 
@@ -312,6 +319,11 @@ NAMES = (
 )  # fmt: skip
 
 
+def _values(t: Tape, w: dict) -> dict:
+    """W → tape symbols; ψ, φ → their atan2 forms, so that sin²ψ etc. become rational."""
+    return {wi: t.expr[s] if str(s) in ("psi", "phi") else s for wi, s in w.items()}
+
+
 def _build() -> list[str]:
     g_q, g_qd, g_qdd = ("q", Q), ("qd", QD), ("qdd", QDD)
     g_leg, g_par, g_cf = ("leg", LEG), ("par", PAR), ("cf", CF)
@@ -324,13 +336,14 @@ def _build() -> list[str]:
     point9_steps = ("X4", "dr", "rho", "ur", "uh", "a9", "t9", "r9", "h9")
     lines = [(s, e) for s, e in t.values() if str(s) in point9_steps]
     funcs.append(_function(
-        "point9", [("X1", (X1,)), ("z5", (z5,)), g_par], lines, [sp.Symbol("r9", real=True), sp.Symbol("h9", real=True)],
+        "point9", [("X1", (X1,)), ("z5", (z5,)), g_par], lines,
+        [sp.Symbol("r9", real=True), sp.Symbol("h9", real=True)],
         "Point 9 (r9, h9) in the leg plane, m, from X1 and z5 (m): spec §3 robust form.",
     ))  # fmt: skip
 
     # eq. (11): V_leg and its gradient (reverse mode with seeds ∂V/∂w)
     t, w = leg_tape()
-    sub_w = {W[i]: w[W[i]] for i in range(len(W))}
+    sub_w = _values(t, w)
     funcs.append(_function(
         "leg_potential", [g_q, g_leg, g_par, g_cf], t.values(), [Vw.xreplace(sub_w)],
         "V_leg of eq. (11): M_p1 z5 + M_p2 z9 + M_p3 Z + e_3, J.",
@@ -345,7 +358,7 @@ def _build() -> list[str]:
     # eqs. (13)-(14): T_leg
     t, w = leg_tape()
     rates = t.rates(second=False)
-    sub_wd = sub_w | {WD[i]: t.D[w[W[i]]] for i in range(len(W))}
+    sub_wd = _values(t, w) | {WD[i]: t.D[w[W[i]]] for i in range(len(W))}
     funcs.append(_function(
         "leg_kinetic", [g_q, g_qd, g_leg, g_par, g_cf], t.values() + rates, [Tw.xreplace(sub_wd)],
         "T_leg = T_trans + T_rot of eqs. (13)-(14), J.",
@@ -354,7 +367,7 @@ def _build() -> list[str]:
     # eq. (15) left side: E_q = (∂w/∂q)^T E_w
     t, w = leg_tape()
     rates = t.rates(second=True)
-    sub_all = sub_w | {WD[i]: t.D[w[W[i]]] for i in range(len(W))} | {
+    sub_all = _values(t, w) | {WD[i]: t.D[w[W[i]]] for i in range(len(W))} | {
         WDD[i]: t.DD[w[W[i]]] for i in range(len(W))}
     E_w = euler_lagrange_w(Tw, Vw)
     e_lines = [(sp.Symbol(f"E_{n}", real=True), e.xreplace(sub_all)) for n, e in zip(W_NAMES, E_w)]

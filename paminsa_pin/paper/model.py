@@ -25,7 +25,7 @@ from . import _generated as gen
 from .coefficients import COEFFICIENT_NAMES, PRINTED, check_typos, leg_coefficients, term_weights
 
 
-CHUNK = 1024  # samples per evaluation of the generated code (keeps temporaries in cache)
+CHUNK = 2048  # samples per evaluation of the generated code (keeps temporaries in cache)
 
 
 @dataclass(frozen=True)
@@ -54,13 +54,15 @@ class PaperModel:
     params : PaminsaParameters
         Machine parameters (m, kg, kg·m², m/s²), counterweights included (specification §6).
     corrected : bool
-        True (default): every correction of the specification §8. False: the paper as printed
-        where the printed formula can be evaluated (typos in ``coefficients.PRINTED``); the
-        closure constants of eq. (17) (l_C5k, l_C2) and the leg-3 axis (e_31, e_32) cannot be
-        evaluated as printed and are always the corrected ones (l_B5, l_B2; e_3 = (0, R_b)).
+        True (default): every correction of the specification §8. False: the paper as printed,
+        ``coefficients.PRINTED`` (M_p2's repeated line counted twice, M_c4's m7 term, eq. (14)
+        with M_c10·φ̇² and two minus signs): the reading that reproduces the specification's
+        verbatim T = 0.581375 J at S. The closure constants of eq. (17) (l_C5k, l_C2) and the
+        leg-3 axis (e_31, e_32) cannot be evaluated as printed: always l_B5, l_B2, (0, R_b).
     typos : iterable of str, optional
-        Keep exactly these typos (keys of ``coefficients.TYPOS``) as printed; overrides
-        ``corrected``. Useful to see what each typo changes.
+        Keep exactly these typos (keys of ``coefficients.EVALUABLE``) as printed; overrides
+        ``corrected``. Also gives the opt-in readings: eq. (13)'s linear M_c6·Ż
+        (``"eq13_Mc6"``) and M_c3's / M_c4's wrapped lines outside the ½(…).
     """
 
     def __init__(self, params: PaminsaParameters, corrected: bool = True, *,
@@ -74,7 +76,8 @@ class PaperModel:
         self._cf = tuple(w[:, None] for w in term_weights(self._coefs, self.typos))
         # layout: legs along axis 0, samples along axis 1 (arrays (3, N); fast broadcasting)
         e = geometry.axis_points(params)
-        self._leg = tuple(np.ascontiguousarray(a)[:, None] for a in (e[:, 0], e[:, 1], geometry.BETA_OFF, geometry.GAMMA))
+        consts = (e[:, 0], e[:, 1], geometry.BETA_OFF, geometry.GAMMA)
+        self._leg = tuple(np.ascontiguousarray(a)[:, None] for a in consts)
         self._par = (params.k, params.R_pl, params.l_B5, params.l_B2, params.l_B4, params.l_B8)
         self._plat = (params.m_pl, params.I_pl, params.g)
 
