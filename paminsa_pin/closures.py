@@ -44,18 +44,20 @@ def calc_all(robot: Paminsa, ws: Workspace) -> None:
         cm.calc(m, d, cd)
 
 
+def stacked(ws: Workspace, field: str) -> np.ndarray:
+    """One field of every evaluated closure, stacked (33,): ``constraint_position_error`` (m),
+    ``constraint_velocity_error`` (m/s) or ``constraint_acceleration_error`` (m/s²)."""
+    return np.concatenate([getattr(cd, field) for cd in ws.constraint_datas])
+
+
 def residual(robot: Paminsa, q: np.ndarray, ws: Workspace | None = None) -> np.ndarray:
     """Stacked closure residuals (33,), m: position of each B frame in its A frame."""
-    ws = compute(robot, q, ws=ws)
-    return np.concatenate([cd.constraint_position_error for cd in ws.constraint_datas])
+    return stacked(compute(robot, q, ws=ws), "constraint_position_error")
 
 
 def jacobian_from(robot: Paminsa, ws: Workspace) -> np.ndarray:
     """Stacked closure Jacobian (33, nv) of the closures evaluated in ``ws``."""
-    # one small call per closure: much cheaper than getConstraintsJacobian, which converts the
-    # Python lists of constraint models and datas on every call (same numbers)
-    m, d = robot.model, ws.data
-    return np.concatenate([cm.jacobian(m, d, cd) for cm, cd in zip(robot.constraint_models, ws.constraint_datas)])
+    return pin.getConstraintsJacobian(robot.model, ws.data, ws.models, ws.datas)
 
 
 def closure_jacobian(robot: Paminsa, q: np.ndarray, ws: Workspace | None = None) -> np.ndarray:
@@ -65,8 +67,7 @@ def closure_jacobian(robot: Paminsa, q: np.ndarray, ws: Workspace | None = None)
 
 def drift(robot: Paminsa, q: np.ndarray, v: np.ndarray, ws: Workspace | None = None) -> np.ndarray:
     """Closure drift γ(q, v) (33,), m/s²: the relative acceleration at zero tree acceleration."""
-    ws = compute(robot, q, v, None, ws)
-    return np.concatenate([cd.constraint_acceleration_error for cd in ws.constraint_datas])
+    return stacked(compute(robot, q, v, None, ws), "constraint_acceleration_error")
 
 
 def mobility(robot: Paminsa, q: np.ndarray, ws: Workspace | None = None) -> int:
@@ -74,23 +75,3 @@ def mobility(robot: Paminsa, q: np.ndarray, ws: Workspace | None = None) -> int:
     sv = np.linalg.svd(closure_jacobian(robot, q, ws), compute_uv=False)
     return int(robot.nv - np.sum(sv > 1e-9 * sv[0]))
 
-
-def batch_buffers(robot: Paminsa, ws: Workspace):
-    """Closure buffers of ``ws`` for the per-sample loops of statics and dynamics, built once.
-
-    Returns ``(models, datas, pairs)``: Pinocchio vectors of the closures (``StdVec_Constraint*``,
-    so ``getConstraintsJacobian`` takes them without converting Python lists on every call) and
-    the ``(PointAnchorConstraintModel, PointAnchorConstraintData)`` pairs to ``calc`` with, the
-    datas being references into ``datas``. They are separate from ``ws.constraint_datas``.
-    """
-    cached = ws.__dict__.get("_batch_buffers")
-    if cached is not None and cached[0] is robot:
-        return cached[1:]
-    models, datas = pin.StdVec_ConstraintModel(), pin.StdVec_ConstraintData()
-    for cm in robot.constraint_models:
-        models.append(pin.ConstraintModel(cm))
-    for k in range(len(models)):
-        datas.append(models[k].createData())
-    pairs = [(cm, datas[k].extract()) for k, cm in enumerate(robot.constraint_models)]  # after every append
-    ws.__dict__["_batch_buffers"] = (robot, models, datas, pairs)
-    return models, datas, pairs

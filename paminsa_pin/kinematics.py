@@ -189,12 +189,10 @@ def closed_loop_states(robot: Paminsa, poses, pose_dot, pose_ddot, single=False,
     ws = ws or robot._ws
     m, d = robot.model, ws.data
     act, pas = robot.actuated_v, robot.passive_v
-    models, datas, pairs = closures.batch_buffers(robot, ws)
-    first = robot.first_row_set(q)
-    rows = robot._row_sets
+    first, rows = robot.first_row_set(q), robot._row_sets
+    # the passive/actuated columns of either row set, picked from the stacked Jacobian at once
     pick_p = [np.ix_(r, pas) for r in rows]
     pick_a = [np.ix_(r, act) for r in rows]
-    jacobian = pin.getConstraintsJacobian
     zero = np.zeros(robot.nv)
     n, nv = poses.shape[0], robot.nv
     V, A = np.zeros((n, nv)), np.zeros((n, nv))
@@ -202,18 +200,14 @@ def closed_loop_states(robot: Paminsa, poses, pose_dot, pose_ddot, single=False,
     for i in range(n):
         qi = q[i]
         k = 0 if first[i] else 1
-        pin.computeJointJacobians(m, d, qi)
-        for cm, cd in pairs:
-            cm.calc(m, d, cd)
-        J = jacobian(m, d, models, datas)
+        J = closures.closure_jacobian(robot, qi, ws)
         lu = _lu(J[pick_p[k]])
         Ja = J[pick_a[k]]
         v = V[i]
         v[pas] = -_getrs(lu[0], lu[1], Ja @ qa_d[i])[0]
         pin.forwardKinematics(m, d, qi, v, zero)
-        for cm, cd in pairs:
-            cm.calc(m, d, cd)
-        gamma = np.concatenate([cd.constraint_acceleration_error for _, cd in pairs])[rows[k]]
+        closures.calc_all(robot, ws)
+        gamma = closures.stacked(ws, "constraint_acceleration_error")[rows[k]]
         a = A[i]
         a[pas] = -_getrs(lu[0], lu[1], Ja @ qa_dd[i] + gamma)[0]
         yield i, qi, v, a, lu, Ja

@@ -8,7 +8,8 @@ independent closure rows). Per-call buffers live in a :class:`Workspace` (Pinocc
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import math
+from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
@@ -23,11 +24,17 @@ NOMINAL_POSE = np.array([0.0, 0.0, 0.0, -0.3])
 
 @dataclass
 class Workspace:
-    """Per-call buffers: Pinocchio ``Data`` and the closure constraint datas."""
+    """Per-call buffers: Pinocchio ``Data`` and the closures' constraint datas.
+
+    ``models`` / ``datas`` hold the closures as Pinocchio vectors (``getConstraintsJacobian``
+    takes them without converting Python lists on every call); ``constraint_datas`` are the
+    typed ``PointAnchorConstraintData`` views into ``datas``, one per closure.
+    """
 
     data: pin.Data
-    constraint_datas: list = field(default_factory=list)
-    rigid_datas: list | None = None  # for constraintDynamics, created on demand
+    models: pin.StdVec_ConstraintModel
+    datas: pin.StdVec_ConstraintData
+    constraint_datas: list
 
 
 class Paminsa:
@@ -79,6 +86,7 @@ class Paminsa:
         self.platform_frame = m.getFrameId("platform")
         self._ws = self.workspace()
         self._row_sets = self._independent_row_sets()
+        self._i_theta1, self._i_joint6 = self.q_index["leg1_joint10"], self.q_index["leg1_joint6"]
         from .closures import mobility  # local: closures and kinematics import this module
         from .kinematics import configuration
 
@@ -116,8 +124,17 @@ class Paminsa:
         return lever[0] >= lever[1]
 
     def rows_for(self, q: np.ndarray) -> np.ndarray:
-        """The independent closure rows (20 indices) to use at one tree configuration q (nq,)."""
-        return self._row_sets[0] if self.first_row_set(q)[0] else self._row_sets[1]
+        """The independent closure rows (20 indices) to use at one tree configuration q (nq,).
+
+        The scalar twin of :meth:`first_row_set` (same formula, without array overhead: it runs
+        once per integrator step).
+        """
+        beta1 = float(q[self._i_theta1]) + BETA_OFF[0]
+        theta = float(q[self._i_joint6]) + beta1
+        n1x, n1y = math.sin(beta1), -math.cos(beta1)
+        c1, s1 = math.cos(theta + GAMMA[0]), math.sin(theta + GAMMA[0])
+        lever = [abs((math.cos(theta + g) - c1) * n1y - (math.sin(theta + g) - s1) * n1x) for g in GAMMA[1:]]
+        return self._row_sets[0] if lever[0] >= lever[1] else self._row_sets[1]
 
     # ------------------------------------------------------------------ construction helpers
     def _point_anchor(self, frame_a: str, frame_b: str) -> pin.PointAnchorConstraintModel:
@@ -129,7 +146,13 @@ class Paminsa:
 
     def workspace(self) -> Workspace:
         """A fresh set of per-call buffers (one per thread)."""
-        return Workspace(self.model.createData(), [cm.createData() for cm in self.constraint_models])
+        models, datas = pin.StdVec_ConstraintModel(), pin.StdVec_ConstraintData()
+        for cm in self.constraint_models:
+            models.append(pin.ConstraintModel(cm))
+        for generic in models:
+            datas.append(generic.createData())
+        views = [datas[k].extract() for k in range(len(models))]  # after every append: no reallocation
+        return Workspace(self.model.createData(), models, datas, views)
 
     # ------------------------------------------------------------------ bookkeeping
     @property

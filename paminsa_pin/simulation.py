@@ -50,25 +50,34 @@ class _Dynamics:
     def __init__(self, robot: Paminsa, baumgarte: tuple[float, float] | None, ws: Workspace):
         self.robot, self.ws = robot, ws
         self.kp, self.kd = (0.0, 0.0) if baumgarte is None else baumgarte
+        self._pairs = list(zip(robot.constraint_models, ws.constraint_datas))
+        self._drift = np.zeros((len(self._pairs), 3))  # γ of every point closure, m/s²
+        self._tau = np.zeros(robot.nv)
 
-    def closure_terms(self, q, v):
-        """(J_sel, γ_sel, r_sel) at (q, v) on the independent rows."""
-        robot, ws = self.robot, self.ws
-        ws = closures.compute(robot, q, v, None, ws)
-        rows = robot.rows_for(q)
-        J = closures.jacobian_from(robot, ws)[rows]
-        gamma = np.concatenate([cd.constraint_acceleration_error for cd in ws.constraint_datas])[rows]
+    def acceleration(self, q, v, tau_a, rows):
+        """Tree accelerations (nv,) under efforts τ_a (4,), the closures' rows ``rows`` enforced.
+
+        One ``computeAllTerms`` serves the closures (its kinematics and Jacobians are those the
+        anchors need) and the KKT solve of ``forwardDynamics``.
+        """
+        robot, m, d, drift = self.robot, self.robot.model, self.ws.data, self._drift
+        pin.computeAllTerms(m, d, q, v)
+        for k, (cm, cd) in enumerate(self._pairs):
+            cm.calc(m, d, cd)
+            drift[k] = cd.constraint_acceleration_error
+        J = closures.jacobian_from(robot, self.ws)[rows]
+        gamma = drift.ravel()[rows]
         if self.kp or self.kd:
-            r = np.concatenate([cd.constraint_position_error for cd in ws.constraint_datas])[rows]
+            r = closures.stacked(self.ws, "constraint_position_error")[rows]
             gamma = gamma + self.kd * (J @ v) + self.kp * r
-        return J, gamma
+        self._tau[robot.actuated_v] = tau_a
+        return pin.forwardDynamics(m, d, self._tau, J, gamma, 0.0).copy()
 
-    def acceleration(self, q, v, tau_a):
-        m, d = self.robot.model, self.ws.data
-        J, gamma = self.closure_terms(q, v)
-        tau = np.zeros(m.nv)
-        tau[self.robot.actuated_v] = tau_a
-        return pin.forwardDynamics(m, d, q, v, tau, J, gamma, 0.0).copy()
+    def last_state_report(self) -> tuple[float, float]:
+        """(largest closure residual in m, T + V in J) at the state of the last acceleration."""
+        d = self.ws.data
+        residual = float(np.abs(closures.stacked(self.ws, "constraint_position_error")).max())
+        return residual, d.kinetic_energy + d.potential_energy
 
     def reduced_mass(self, q):
         """M_a = Eᵀ M E with E = ∂v/∂q̇_a on the closed loop (kg·m², kg)."""
@@ -93,9 +102,16 @@ def sampled_efforts(times, values) -> Callable[[float, object], np.ndarray]:
         raise ValueError("efforts and their times must be finite")
     if values.shape[0] < 2 or np.any(np.diff(times) <= 0):
         raise ValueError("effort sample times must be at least 2 and strictly increasing")
-    spline = scipy.interpolate.CubicSpline(times, values, axis=0)
-    t0, t1 = times[0], times[-1]
-    return lambda t, state=None: spline(min(max(t, t0), t1))
+    coeffs = scipy.interpolate.CubicSpline(times, values, axis=0).c  # (4, N − 1, 4): cubic per interval
+    last = len(times) - 2
+
+    def efforts(t, state=None):
+        i = min(max(int(np.searchsorted(times, t, side="right")) - 1, 0), last)
+        h = min(max(t, times[0]), times[-1]) - times[i]
+        c = coeffs[:, i]
+        return ((c[0] * h + c[1]) * h + c[2]) * h + c[3]
+
+    return efforts
 
 
 def simulate(
@@ -168,44 +184,44 @@ def simulate(
             tau = tau + dyn.reduced_mass(q) @ (kp * e + kd * ed)
         return tau
 
-    def rhs(t, q, v):
+    nq = robot.nq
+    deriv = np.empty(2 * nq + 1)  # d/dt of the integrated state y = (q, v, work of the actuators)
+
+    def rhs(t, y, rows):
+        q, v = y[:nq], y[nq:-1]
         tau = control(t, q, v)
-        return v, dyn.acceleration(q, v, tau), float(tau @ v[act]), tau
+        out = deriv.copy()
+        out[:nq], out[nq:-1], out[-1] = v, dyn.acceleration(q, v, tau, rows), tau @ v[act]
+        return out, tau
 
     steps = int(round(duration / dt))
     M = steps + 1
-    out_q, out_v = np.empty((M, robot.nq)), np.empty((M, robot.nv))
-    out_tau, work = np.empty((M, 4)), np.zeros(M)
-    q, v, w = q0, v0, 0.0
-    for n in range(steps):
+    Y, out_tau = np.empty((M, 2 * nq + 1)), np.empty((M, 4))
+    residual, energy = np.empty(M), np.empty(M)
+    y = np.concatenate([q0, v0, [0.0]])
+    for n in range(steps + 1):
         t = n * dt
-        k1q, k1v, p1, tau1 = rhs(t, q, v)
-        out_q[n], out_v[n], out_tau[n], work[n] = q, v, tau1, w
-        k2q, k2v, p2, _ = rhs(t + dt / 2, q + dt / 2 * k1q, v + dt / 2 * k1v)
-        k3q, k3v, p3, _ = rhs(t + dt / 2, q + dt / 2 * k2q, v + dt / 2 * k2v)
-        k4q, k4v, p4, _ = rhs(t + dt, q + dt * k3q, v + dt * k3v)
-        q = q + dt / 6 * (k1q + 2 * k2q + 2 * k3q + k4q)
-        v = v + dt / 6 * (k1v + 2 * k2v + 2 * k3v + k4v)
-        w = w + dt / 6 * (p1 + 2 * p2 + 2 * p3 + p4)
-        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+        rows = robot.rows_for(y[:nq])  # one independent row set for the whole step
+        k1, out_tau[n] = rhs(t, y, rows)
+        Y[n] = y
+        residual[n], energy[n] = dyn.last_state_report()
+        if n == steps:
+            break
+        k2, _ = rhs(t + dt / 2, y + dt / 2 * k1, rows)
+        k3, _ = rhs(t + dt / 2, y + dt / 2 * k2, rows)
+        k4, _ = rhs(t + dt, y + dt * k3, rows)
+        y = y + dt / 6 * (k1 + 2 * (k2 + k3) + k4)
+        if not np.all(np.isfinite(y)):
             raise FloatingPointError(f"simulation diverged at t = {t + dt:.6g} s")
-    out_q[steps], out_v[steps], work[steps] = q, v, w
-    out_tau[steps] = control(steps * dt, q, v)
+    out_q, out_v, work = Y[:, :nq], Y[:, nq:-1], Y[:, -1]
     t = np.arange(M) * dt
-    residual = np.array([np.max(np.abs(closures.residual(robot, qi, ws))) for qi in out_q])
-    energy = np.array([_energy(robot, qi, vi, ws) for qi, vi in zip(out_q, out_v)])
     return SimulationResult(
         t, out_q, out_v, out_q[:, act], out_v[:, act], out_tau, residual, energy, work,
         energy - energy[0] - work,
     )  # fmt: skip
 
 
-def _energy(robot: Paminsa, q, v, ws: Workspace) -> float:
-    """T + V of the tree state, J (Pinocchio's kinetic and potential energies)."""
-    m, d = robot.model, ws.data
-    return pin.computeKineticEnergy(m, d, q, v) + pin.computePotentialEnergy(m, d, q)
-
-
 def accelerations(robot: Paminsa, q, v, tau_a) -> np.ndarray:
     """Tree accelerations (nv,) of the constrained dynamics at (q, v) under efforts τ_a (4,)."""
-    return _Dynamics(robot, None, robot._ws).acceleration(np.asarray(q, float), np.asarray(v, float), tau_a)
+    q = np.asarray(q, float)
+    return _Dynamics(robot, None, robot._ws).acceleration(q, np.asarray(v, float), tau_a, robot.rows_for(q))

@@ -109,7 +109,6 @@ def static_torques(robot: Paminsa, pose, payload: Payload | None = None) -> np.n
     ws = robot._ws
     m, d = robot.model, ws.data
     act, pas = robot.actuated_v, robot.passive_v
-    models, datas, pairs = closures.batch_buffers(robot, ws)
     first, rows = robot.first_row_set(q), robot._row_sets
     # the passive/actuated columns of either row set, picked from the stacked Jacobian at once
     pick_p = [np.ix_(r, pas) for r in rows]
@@ -118,10 +117,7 @@ def static_torques(robot: Paminsa, pose, payload: Payload | None = None) -> np.n
     for i in range(poses.shape[0]):
         qi = q[i]
         k = 0 if first[i] else 1
-        pin.computeJointJacobians(m, d, qi)
-        for cm, cd in pairs:
-            cm.calc(m, d, cd)
-        J = pin.getConstraintsJacobian(m, d, models, datas)
+        J = closures.closure_jacobian(robot, qi, ws)
         b = pin.computeGeneralizedGravity(m, d, qi) if payload is None else _gravity_terms(robot, qi, payload, ws)
         out[i] = b[act] - J[pick_a[k]].T @ _solve(J[pick_p[k]].T, b[pas])
     return like_input(out, single)

@@ -366,7 +366,7 @@ def mujoco_replay(robot: Paminsa, traj: Trajectory, duration: float = 2.0, *,
         raise ValueError("duration and timestep must be > 0 s")
     t_start = time.perf_counter()
     mj = mj or load_mujoco(robot, timestep=timestep)
-    m, d = mj.model, mj.data
+    m = mj.model
     solref = default_solref(timestep) if solref is None else tuple(solref)
     solimp = tuple(solimp)
     saved = (m.opt.timestep, m.opt.integrator, m.eq_solref.copy(), m.eq_solimp.copy(), m.eq_active0.copy())

@@ -51,6 +51,7 @@ from pathlib import Path
 
 import meshcat
 import meshcat.animation
+import meshcat.commands
 import meshcat.geometry as mg
 import meshcat.transformations as tf
 import numpy as np
@@ -100,52 +101,11 @@ def effort_colors(u) -> np.ndarray:
     return np.stack([np.interp(u, x, stops[:, c]) for c in range(3)], axis=-1)
 
 
-def _mp_header(n: int, small: int, b16: int, b32: int, fix_limit: int = 16) -> bytes:
-    if n < fix_limit:
-        return bytes([small | n])
-    if n < 1 << 16:
-        return bytes([b16]) + n.to_bytes(2, "big")
-    return bytes([b32]) + n.to_bytes(4, "big")
-
-
-def _mp_array(n: int) -> bytes:
-    return _mp_header(n, 0x90, 0xDC, 0xDD)
-
-
-def _mp_map(n: int) -> bytes:
-    return _mp_header(n, 0x80, 0xDE, 0xDF)
-
-
-def _mp_keys(times: np.ndarray, values: np.ndarray) -> bytes:
-    """msgpack of ``[{"time": t_i, "value": [v_i0, v_i1, …]}, …]`` (float64), built with numpy."""
-    k, m = values.shape
-    fields = [("map", "u1"), ("tk", "S5"), ("tm", "u1"), ("t", ">f8"), ("vk", "S6"), ("arr", "u1")]
-    for j in range(m):
-        fields += [(f"m{j}", "u1"), (f"v{j}", ">f8")]
-    rec = np.zeros(k, dtype=np.dtype(fields))
-    rec["map"], rec["tk"], rec["tm"], rec["t"] = 0x82, b"\xa4time", 0xCB, times
-    rec["vk"], rec["arr"] = b"\xa5value", 0x90 | m
-    for j in range(m):
-        rec[f"m{j}"], rec[f"v{j}"] = 0xCB, values[:, j]
-    return _mp_array(k) + rec.tobytes()
-
-
 def _pack_set_animation(anim, path: str, play: bool, repetitions: int) -> bytes:
-    """The msgpack of ``meshcat.commands.SetAnimation(anim, play, repetitions).lower()`` with
-    ``path`` as its path (the message u-msgpack gives, numbers as float64), the key frames packed
-    by numpy: pure-Python u-msgpack takes seconds for a 1 kHz trajectory."""
-    pk = umsgpack.packb
-    out = [_mp_map(4), pk("type"), pk("set_animation"), pk("animations"), _mp_array(len(anim.clips))]
-    for p, clip in anim.clips.items():
-        out += [_mp_map(2), pk("path"), pk(p.lower()), pk("clip"), _mp_map(3), pk("fps"), pk(clip.fps),
-                pk("name"), pk(str(clip.name)), pk("tracks"), _mp_array(len(clip.tracks))]
-        for trk in clip.tracks.values():
-            values = np.asarray(trk.values, dtype=float).reshape(len(trk.frames), -1)
-            out += [_mp_map(3), pk("name"), pk("." + trk.name), pk("type"), pk(str(trk.jstype)), pk("keys"),
-                    _mp_keys(np.asarray(trk.frames, dtype=float), values)]
-    out += [pk("options"), _mp_map(2), pk("play"), pk(bool(play)), pk("repetitions"), pk(int(repetitions)),
-            pk("path"), pk(path)]
-    return b"".join(out)
+    """The msgpack of meshcat's ``SetAnimation`` command with ``path`` as its path."""
+    message = meshcat.commands.SetAnimation(anim, play=play, repetitions=repetitions).lower()
+    message["path"] = path
+    return umsgpack.packb(message)
 
 
 def _vec3(value, name: str) -> np.ndarray:

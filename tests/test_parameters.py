@@ -165,7 +165,7 @@ def test_non_positive_length(name, value):
     kwargs = {name: value}
     if name == "R_b":
         kwargs["R_pl"] = -1.0 if value < 0 else 0.05  # keep the R_pl < R_b check out of the way
-    with pytest.raises(ParameterError, match=rf"length \w+ must be > 0 m"):
+    with pytest.raises(ParameterError, match=r"length \w+ must be > 0 m"):
         PaminsaParameters(**kwargs)
     if name != "R_b":
         with pytest.raises(ParameterError, match=rf"length {name} must be > 0 m, got {value}"):
