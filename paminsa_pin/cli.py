@@ -142,7 +142,7 @@ def cmd_view(args):
     from .visualize import Viewer
 
     robot = _robot(args)
-    with Viewer(robot) as viewer:
+    with Viewer(robot, url=args.url) as viewer:
         if args.trajectory:
             viewer.play(_trajectory(args, robot.params), efforts=True)
         else:
@@ -218,6 +218,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--pose", nargs=4, help=pose_help)
     p.add_argument("--trajectory", help="waypoints file to animate")
     p.add_argument("--html", help="save a self-contained page of the scene")
+    p.add_argument("--url", help="attach to a running meshcat server (its zmq url, tcp://127.0.0.1:6000)")
     p.add_argument("--seconds", type=float, default=0.0, help="keep the server this long before closing")
     p.set_defaults(func=cmd_view)
     p = sub.add_parser("urdf", parents=[common], help="the URDF and closure sidecar for the parameters")

@@ -83,6 +83,17 @@ def test_urdf(tmp_path):
     assert (tmp_path / "paminsa.yaml").read_text() == PAPER_SIDECAR.read_text()
 
 
+def test_mjcf(tmp_path):
+    from paminsa_pin.export import to_mjcf
+
+    path = tmp_path / "paminsa.xml"
+    run("mjcf", "--out", str(path))
+    assert path.read_text() == to_mjcf()
+    mujoco = pytest.importorskip("mujoco", reason="MuJoCo extra not installed")
+    model = mujoco.MjModel.from_xml_path(str(path))
+    assert model.nu == 4 and model.neq == 11
+
+
 def test_view_html(tmp_path):
     page = tmp_path / "view.html"
     run("view", "--pose", *S_ARGS, "--html", str(page))

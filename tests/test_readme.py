@@ -17,6 +17,7 @@ def test_two_commands_first():
     assert "pytest" in tests and tests.startswith("python3 -m venv")
 
 
-def test_ci_runs_the_readme_test_command():
-    ci = (ROOT / ".ci" / "run").read_text()
-    assert _commands()[1] in ci.splitlines()
+def test_ci_runs_the_readme_commands():
+    ci = (ROOT / ".ci" / "run").read_text().splitlines()
+    main_job, tests = _commands()
+    assert tests in ci and main_job in ci
