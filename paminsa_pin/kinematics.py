@@ -189,25 +189,25 @@ def closed_loop_states(robot: Paminsa, poses, pose_dot, pose_ddot, single=False,
     ws = ws or robot._ws
     m, d = robot.model, ws.data
     act, pas = robot.actuated_v, robot.passive_v
-    first, rows = robot.first_row_set(q), robot._row_sets
-    # the passive/actuated columns of either row set, picked from the stacked Jacobian at once
-    pick_p = [np.ix_(r, pas) for r in rows]
-    pick_a = [np.ix_(r, act) for r in rows]
+    first, rows, takers = robot.first_row_set(q), robot._row_sets, robot._row_takers
+    calcs = [(cm.calc, cd) for cm, cd in zip(robot.constraint_models, ws.constraint_datas)]
+    drift = np.empty((len(calcs), 3))
     zero = np.zeros(robot.nv)
-    n, nv = poses.shape[0], robot.nv
+    n, nv, npas = poses.shape[0], robot.nv, len(pas)
     V, A = np.zeros((n, nv)), np.zeros((n, nv))
     V[:, act], A[:, act] = qa_d, qa_dd
     for i in range(n):
         qi = q[i]
         k = 0 if first[i] else 1
-        J = closures.closure_jacobian(robot, qi, ws)
-        lu = _lu(J[pick_p[k]])
-        Ja = J[pick_a[k]]
+        J = closures.closure_jacobian(robot, qi, ws).take(takers[k]).reshape(npas, nv)
+        lu, Ja = _lu(J[:, :npas]), J[:, npas:]
         v = V[i]
         v[pas] = -_getrs(lu[0], lu[1], Ja @ qa_d[i])[0]
         pin.forwardKinematics(m, d, qi, v, zero)
-        closures.calc_all(robot, ws)
-        gamma = closures.stacked(ws, "constraint_acceleration_error")[rows[k]]
+        for j, (calc, cd) in enumerate(calcs):  # the closures again, now with velocities: γ
+            calc(m, d, cd)
+            drift[j] = cd.constraint_acceleration_error
+        gamma = drift.ravel()[rows[k]]
         a = A[i]
         a[pas] = -_getrs(lu[0], lu[1], Ja @ qa_dd[i] + gamma)[0]
         yield i, qi, v, a, lu, Ja

@@ -87,6 +87,10 @@ class Paminsa:
         self._ws = self.workspace()
         self._row_sets = self._independent_row_sets()
         self._i_theta1, self._i_joint6 = self.q_index["leg1_joint10"], self.q_index["leg1_joint6"]
+        # flat indices that take, from a stacked closure Jacobian (33, nv), the rows of either
+        # set with the passive columns first: J.take(s).reshape(20, nv) = [J_p | J_a]
+        columns = np.concatenate([self.passive_v, self.actuated_v])
+        self._row_takers = tuple((r[:, None] * self.nv + columns[None, :]).ravel() for r in self._row_sets)
         from .closures import mobility  # local: closures and kinematics import this module
         from .kinematics import configuration
 
@@ -124,7 +128,11 @@ class Paminsa:
         return lever[0] >= lever[1]
 
     def rows_for(self, q: np.ndarray) -> np.ndarray:
-        """The independent closure rows (20 indices) to use at one tree configuration q (nq,).
+        """The independent closure rows (20 indices) to use at one tree configuration q (nq,)."""
+        return self._row_sets[self.row_set_index(q)]
+
+    def row_set_index(self, q: np.ndarray) -> int:
+        """0 or 1: which structural row set to use at one tree configuration q (nq,).
 
         The scalar twin of :meth:`first_row_set` (same formula, without array overhead: it runs
         once per integrator step).
@@ -134,7 +142,7 @@ class Paminsa:
         n1x, n1y = math.sin(beta1), -math.cos(beta1)
         c1, s1 = math.cos(theta + GAMMA[0]), math.sin(theta + GAMMA[0])
         lever = [abs((math.cos(theta + g) - c1) * n1y - (math.sin(theta + g) - s1) * n1x) for g in GAMMA[1:]]
-        return self._row_sets[0] if lever[0] >= lever[1] else self._row_sets[1]
+        return 0 if lever[0] >= lever[1] else 1
 
     # ------------------------------------------------------------------ construction helpers
     def _point_anchor(self, frame_a: str, frame_b: str) -> pin.PointAnchorConstraintModel:

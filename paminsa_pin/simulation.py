@@ -53,19 +53,22 @@ class _Dynamics:
         self._pairs = list(zip(robot.constraint_models, ws.constraint_datas))
         self._drift = np.zeros((len(self._pairs), 3))  # γ of every point closure, m/s²
         self._tau = np.zeros(robot.nv)
+        nv = robot.nv  # flat indices of the rows of each set in a stacked Jacobian (33, nv)
+        self._takers = [(r[:, None] * nv + np.arange(nv)[None, :]).ravel() for r in robot._row_sets]
 
-    def acceleration(self, q, v, tau_a, rows):
-        """Tree accelerations (nv,) under efforts τ_a (4,), the closures' rows ``rows`` enforced.
+    def acceleration(self, q, v, tau_a, k):
+        """Tree accelerations (nv,) under efforts τ_a (4,), the closure rows of set ``k`` enforced.
 
         One ``computeAllTerms`` serves the closures (its kinematics and Jacobians are those the
         anchors need) and the KKT solve of ``forwardDynamics``.
         """
         robot, m, d, drift = self.robot, self.robot.model, self.ws.data, self._drift
         pin.computeAllTerms(m, d, q, v)
-        for k, (cm, cd) in enumerate(self._pairs):
+        for j, (cm, cd) in enumerate(self._pairs):
             cm.calc(m, d, cd)
-            drift[k] = cd.constraint_acceleration_error
-        J = closures.jacobian_from(robot, self.ws)[rows]
+            drift[j] = cd.constraint_acceleration_error
+        rows = robot._row_sets[k]
+        J = closures.jacobian_from(robot, self.ws).take(self._takers[k]).reshape(len(rows), -1)
         gamma = drift.ravel()[rows]
         if self.kp or self.kd:
             r = closures.stacked(self.ws, "constraint_position_error")[rows]
@@ -187,11 +190,11 @@ def simulate(
     nq = robot.nq
     deriv = np.empty(2 * nq + 1)  # d/dt of the integrated state y = (q, v, work of the actuators)
 
-    def rhs(t, y, rows):
+    def rhs(t, y, k):
         q, v = y[:nq], y[nq:-1]
         tau = control(t, q, v)
         out = deriv.copy()
-        out[:nq], out[nq:-1], out[-1] = v, dyn.acceleration(q, v, tau, rows), tau @ v[act]
+        out[:nq], out[nq:-1], out[-1] = v, dyn.acceleration(q, v, tau, k), tau @ v.take(act)
         return out, tau
 
     steps = int(round(duration / dt))
@@ -201,15 +204,15 @@ def simulate(
     y = np.concatenate([q0, v0, [0.0]])
     for n in range(steps + 1):
         t = n * dt
-        rows = robot.rows_for(y[:nq])  # one independent row set for the whole step
-        k1, out_tau[n] = rhs(t, y, rows)
+        k = robot.row_set_index(y[:nq])  # one independent row set for the whole step
+        k1, out_tau[n] = rhs(t, y, k)
         Y[n] = y
         residual[n], energy[n] = dyn.last_state_report()
         if n == steps:
             break
-        k2, _ = rhs(t + dt / 2, y + dt / 2 * k1, rows)
-        k3, _ = rhs(t + dt / 2, y + dt / 2 * k2, rows)
-        k4, _ = rhs(t + dt, y + dt * k3, rows)
+        k2, _ = rhs(t + dt / 2, y + dt / 2 * k1, k)
+        k3, _ = rhs(t + dt / 2, y + dt / 2 * k2, k)
+        k4, _ = rhs(t + dt, y + dt * k3, k)
         y = y + dt / 6 * (k1 + 2 * (k2 + k3) + k4)
         if not np.all(np.isfinite(y)):
             raise FloatingPointError(f"simulation diverged at t = {t + dt:.6g} s")
@@ -224,4 +227,4 @@ def simulate(
 def accelerations(robot: Paminsa, q, v, tau_a) -> np.ndarray:
     """Tree accelerations (nv,) of the constrained dynamics at (q, v) under efforts τ_a (4,)."""
     q = np.asarray(q, float)
-    return _Dynamics(robot, None, robot._ws).acceleration(q, np.asarray(v, float), tau_a, robot.rows_for(q))
+    return _Dynamics(robot, None, robot._ws).acceleration(q, np.asarray(v, float), tau_a, robot.row_set_index(q))

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
-from scipy.linalg.lapack import dgetrf as _getrf, dgetrs as _getrs
+from scipy.linalg.lapack import dgesv as _gesv
 
 from . import closures
 from ._arrays import as_batch, like_input
@@ -81,11 +81,11 @@ def _project(robot: Paminsa, J_rows: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def _solve(M: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """M x = b by LAPACK getrf/getrs (scipy.linalg.solve's LU without its wrappers)."""
-    lu, piv, info = _getrf(M)
+    """M x = b by LAPACK gesv (scipy.linalg.solve's LU without its wrappers)."""
+    _, _, x, info = _gesv(M, b)
     if info > 0:
         raise np.linalg.LinAlgError("Matrix is singular.")
-    return _getrs(lu, piv, b)[0]
+    return x
 
 
 def static_torques(robot: Paminsa, pose, payload: Payload | None = None) -> np.ndarray:
@@ -109,17 +109,13 @@ def static_torques(robot: Paminsa, pose, payload: Payload | None = None) -> np.n
     ws = robot._ws
     m, d = robot.model, ws.data
     act, pas = robot.actuated_v, robot.passive_v
-    first, rows = robot.first_row_set(q), robot._row_sets
-    # the passive/actuated columns of either row set, picked from the stacked Jacobian at once
-    pick_p = [np.ix_(r, pas) for r in rows]
-    pick_a = [np.ix_(r, act) for r in rows]
+    first, takers, npas = robot.first_row_set(q), robot._row_takers, len(pas)
     out = np.empty((poses.shape[0], 4))
     for i in range(poses.shape[0]):
         qi = q[i]
-        k = 0 if first[i] else 1
-        J = closures.closure_jacobian(robot, qi, ws)
+        JT = closures.closure_jacobian(robot, qi, ws).take(takers[0 if first[i] else 1]).reshape(npas, -1).T
         b = pin.computeGeneralizedGravity(m, d, qi) if payload is None else _gravity_terms(robot, qi, payload, ws)
-        out[i] = b[act] - J[pick_a[k]].T @ _solve(J[pick_p[k]].T, b[pas])
+        out[i] = b[act] - JT[npas:] @ _solve(JT[:npas], b[pas])  # J_pᵀ f = b_p, τ = b_a − J_aᵀ f
     return like_input(out, single)
 
 
