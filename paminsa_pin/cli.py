@@ -14,7 +14,16 @@ from pathlib import Path
 
 import numpy as np
 
+from . import trajectory
+from .balancing import balance
+from .description import build_description
 from .exceptions import PaminsaError
+from .export import to_mjcf
+from .geometry import regular_region_poses
+from .model import NOMINAL_POSE, Paminsa
+from .paper import PaperModel
+from .parameters import PaminsaParameters
+from .statics import Payload
 
 _UNITS = {
     "length": {"": 1.0, "m": 1.0, "cm": 1e-2, "mm": 1e-3},
@@ -50,13 +59,11 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _robot(args):
-    from .model import Paminsa
 
     return Paminsa(_params(args))
 
 
 def _params(args):
-    from .parameters import PaminsaParameters
 
     return PaminsaParameters.from_toml(args.params) if args.params else PaminsaParameters.paper()
 
@@ -77,8 +84,6 @@ def cmd_ik(args):
 
 
 def cmd_statics(args):
-    from .paper import PaperModel
-    from .statics import Payload
 
     robot, pose = _robot(args), parse_pose(args.pose)
     payload = Payload(mass=args.payload_mass, offset=tuple(args.payload_offset)) if args.payload_mass else None
@@ -93,13 +98,10 @@ def cmd_statics(args):
 
 
 def cmd_balance(args):
-    from .balancing import balance
-    from .model import Paminsa
-    from .report import random_poses
 
     params = _params(args)
     balanced = balance(params, args.option, args.d)
-    tau = Paminsa(balanced).static_torques(random_poses(200, seed=3))
+    tau = Paminsa(balanced).static_torques(regular_region_poses(params, 200, seed=3))
     cw = balanced.counterweights[0]
     data = {"option": args.option, "d": args.d, "mass_per_leg": cw.mass, "added_mass": balanced.counterweight_mass,
             "max_abs_tau_M1_M3": float(np.abs(tau[:, :3]).max()), "M4_force": float(tau[:, 3].mean())}
@@ -113,13 +115,11 @@ def cmd_balance(args):
 
 
 def _trajectory(args, params):
-    from . import trajectory
 
     return trajectory.load_waypoints(args.trajectory, params) if args.trajectory else trajectory.paper_like(params)
 
 
 def cmd_dynamics(args):
-    from .paper import PaperModel
 
     robot = _robot(args)
     traj = _trajectory(args, robot.params)
@@ -138,7 +138,6 @@ def cmd_dynamics(args):
 
 
 def cmd_view(args):
-    from .model import NOMINAL_POSE
     from .visualize import Viewer
 
     robot = _robot(args)
@@ -156,7 +155,6 @@ def cmd_view(args):
 
 
 def cmd_urdf(args):
-    from .description import build_description
 
     desc = build_description(_params(args))
     if args.out:
@@ -167,7 +165,6 @@ def cmd_urdf(args):
 
 
 def cmd_mjcf(args):
-    from .export import to_mjcf
 
     text = to_mjcf(_params(args))
     if args.out:

@@ -58,3 +58,25 @@ def inverse_dynamics(robot: Paminsa, pose, pose_dot=None, pose_ddot=None, *, ret
             forces[i] = scipy.linalg.lstsq(J[:, pas].T, b[pas])[0].reshape(-1, 3)
     tau = like_input(tau, single)
     return (tau, like_input(forces, single)) if return_forces else tau
+
+
+def actuation_map(robot: Paminsa, q: np.ndarray, ws=None) -> np.ndarray:
+    """E = ∂v/∂q̇_a (nv, 4) at tree configuration q: v = E q̇_a on the closed loop.
+
+    Rows of the actuated joints are the identity, passive rows −J_p⁻¹ J_a on the independent
+    closure rows (units: rad/rad, m/m, rad/m, m/rad as the joints are revolute or prismatic).
+    """
+    J = closures.closure_jacobian(robot, q, ws)[robot.rows_for(q)]
+    E = np.zeros((robot.nv, 4))
+    E[robot.actuated_v] = np.eye(4)
+    E[robot.passive_v] = -np.linalg.solve(J[:, robot.passive_v], J[:, robot.actuated_v])
+    return E
+
+
+def reduced_mass_matrix(robot: Paminsa, q: np.ndarray, ws=None) -> np.ndarray:
+    """M_a = Eᵀ M(q) E (4, 4): the inertia the actuators see (kg·m² for M1–M3, kg for M4)."""
+    ws = ws or robot._ws
+    E = actuation_map(robot, q, ws)
+    M = pin.crba(robot.model, ws.data, q)
+    M = np.triu(M) + np.triu(M, 1).T  # crba fills the upper triangle
+    return E.T @ M @ E

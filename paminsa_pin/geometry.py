@@ -20,6 +20,8 @@ from .parameters import PaminsaParameters
 BETA_OFF = np.array([np.pi / 6, 5 * np.pi / 6, 3 * np.pi / 2])  # β_k = θ_k + β_off,k
 GAMMA = np.array([7 * np.pi / 6, -np.pi / 6, np.pi / 2])  # platform attachment angles γ_k
 MIN_AXIS_DISTANCE = 1e-6  # m: below this X1, θ_k is undefined (P5 on the actuator axis)
+#: the regular test region of the specification §1: (low, high) of x, y (m), θ (rad), z (m)
+REGULAR_REGION = ((-0.15, 0.15), (-0.15, 0.15), (-np.pi / 3, np.pi / 3), (-0.7, -0.2))
 
 
 def wrap(angle):
@@ -289,3 +291,18 @@ def regular_mask(params: PaminsaParameters, poses: np.ndarray, max_condition: fl
     if ok.any():
         cond[ok] = np.linalg.cond(actuation_jacobian(params, poses[ok])[:, :3, :3])
     return ok & (cond <= max_condition)
+
+
+def regular_region_poses(params: PaminsaParameters, n: int, seed: int = 0, max_condition: float = 1e4) -> np.ndarray:
+    """n random poses (n, 4) of :data:`REGULAR_REGION` (m, m, rad, m), reproducible by seed.
+
+    Uniform draws, keeping those :func:`regular_mask` accepts (about 1 in 10⁴ draws of the region
+    folds a pantograph: z near −0.2 m with a P5 within 8 cm of its axis).
+    """
+    lo, hi = np.array(REGULAR_REGION).T
+    rng = np.random.default_rng(seed)
+    poses = np.empty((0, 4))
+    while len(poses) < n:
+        draws = lo + (hi - lo) * rng.random((2 * n, 4))
+        poses = np.vstack([poses, draws[regular_mask(params, draws, max_condition)]])
+    return poses[:n]

@@ -10,24 +10,18 @@ from tqdm.auto import tqdm
 
 from . import simulation, trajectory
 from .balancing import balance
+from .geometry import regular_region_poses
 from .maps import static_torque_map
 from .model import NOMINAL_POSE, Paminsa
 from .paper import PaperModel
 from .parameters import PaminsaParameters
 from .plots import efforts_figure, torque_map_figure
+from .validate import comparison_figure, run_validation
+from .visualize import Viewer
 
 #: the specification's second reference pose S (x, y, θ, z), m and rad
 REFERENCE_POSE = np.array([0.05, -0.03, np.pi / 3, -0.3])
 BALANCING_OPTIONS = (("joint7", None), ("B3", 0.05), ("B3", 0.10), ("B8", 0.10))
-
-
-def random_poses(n: int, seed: int = 0) -> np.ndarray:
-    """Poses of the regular test region (|x|, |y| ≤ 0.15 m, |θ| ≤ 60°, z ∈ [−0.7, −0.2] m)."""
-    rng = np.random.default_rng(seed)
-    return np.column_stack([
-        rng.uniform(-0.15, 0.15, n), rng.uniform(-0.15, 0.15, n),
-        rng.uniform(-np.pi / 3, np.pi / 3, n), rng.uniform(-0.7, -0.2, n),
-    ])  # fmt: skip
 
 
 def _rel(a: np.ndarray, b: np.ndarray) -> float:
@@ -69,7 +63,7 @@ def run_report(params: PaminsaParameters | None = None, out: str | Path = "repor
     bar.update()
 
     bar.set_postfix_str("balancing")
-    check = random_poses(500, seed=1)
+    check = regular_region_poses(params, 500, seed=1)
     balanced_sets = {}
     for option, d in BALANCING_OPTIONS:
         bp = balance(params, option, d)
@@ -138,8 +132,6 @@ def run_report(params: PaminsaParameters | None = None, out: str | Path = "repor
     bar.update()
 
     bar.set_postfix_str("animation")
-    from .visualize import Viewer
-
     with Viewer(robot) as viewer:
         viewer.play(traj, efforts=tau_id)
         files["animation"] = viewer.save_html(out / "animation.html").name
@@ -154,8 +146,6 @@ def run_report(params: PaminsaParameters | None = None, out: str | Path = "repor
         except ImportError:
             with_mujoco = False
     if with_mujoco:
-        from .validate import comparison_figure, run_validation
-
         results = run_validation(robot, traj, with_pd=False)
         numbers["mujoco"] = results.summary()
         files["mujoco_validation"] = comparison_figure(results, out / "mujoco_validation.png").name

@@ -18,6 +18,8 @@ import scipy.interpolate
 import scipy.linalg
 
 from . import closures
+from .dynamics import reduced_mass_matrix
+from .geometry import actuation_rates
 from .model import Paminsa, Workspace
 
 
@@ -81,17 +83,6 @@ class _Dynamics:
         d = self.ws.data
         residual = float(np.abs(closures.stacked(self.ws, "constraint_position_error")).max())
         return residual, d.kinetic_energy + d.potential_energy
-
-    def reduced_mass(self, q):
-        """M_a = Eᵀ M E with E = ∂v/∂q̇_a on the closed loop (kg·m², kg)."""
-        robot, m, d = self.robot, self.robot.model, self.ws.data
-        J = closures.closure_jacobian(robot, q, self.ws)[robot.rows_for(q)]
-        E = np.zeros((m.nv, 4))
-        E[robot.actuated_v] = np.eye(4)
-        E[robot.passive_v] = -np.linalg.solve(J[:, robot.passive_v], J[:, robot.actuated_v])
-        M = pin.crba(m, d, q)
-        M = np.triu(M) + np.triu(M, 1).T
-        return E.T @ M @ E
 
 
 def sampled_efforts(times, values) -> Callable[[float, object], np.ndarray]:
@@ -179,12 +170,10 @@ def simulate(
         if tau.shape != (4,) or not np.all(np.isfinite(tau)):
             raise ValueError(f"efforts at t = {t:.6g} s must be 4 finite values, got {tau!r}")
         if reference is not None:
-            from .geometry import actuation_rates
-
             p, pd, pdd = (x[None] for x in reference.at(t))
             qa_ref, qad_ref, _ = actuation_rates(robot.params, p, pd, pdd)
             e, ed = qa_ref[0] - q[act], qad_ref[0] - v[act]
-            tau = tau + dyn.reduced_mass(q) @ (kp * e + kd * ed)
+            tau = tau + reduced_mass_matrix(robot, q, ws) @ (kp * e + kd * ed)
         return tau
 
     nq = robot.nq

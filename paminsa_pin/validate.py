@@ -30,9 +30,10 @@ import pinocchio as pin
 import scipy.linalg
 
 from .export import DEFAULT_SOLIMP, DEFAULT_TIMESTEP, build_mjcf, default_solref
-from .geometry import wrap
+from .geometry import actuation_rates, wrap
+from .dynamics import inverse_dynamics, reduced_mass_matrix
 from .model import Paminsa
-from .trajectory import Trajectory
+from .trajectory import Trajectory, paper_like
 
 __all__ = [
     "MujocoMachine",
@@ -258,7 +259,6 @@ class InverseDynamicsComparison:
 def compare_inverse_dynamics(robot: Paminsa, traj: Trajectory, samples=200,
                              mj: MujocoMachine | None = None) -> InverseDynamicsComparison:
     """:func:`mujoco_inverse_dynamics` against :func:`paminsa_pin.dynamics.inverse_dynamics`."""
-    from .dynamics import inverse_dynamics
 
     idx = _indices(traj, samples)
     ours = inverse_dynamics(robot, traj.pose[idx], traj.pose_dot[idx], traj.pose_ddot[idx])
@@ -306,21 +306,6 @@ class ReplayResult:
     solref: tuple
     solimp: tuple
     seconds: float
-
-
-def _reduced_mass_matrix(robot: Paminsa, pose) -> np.ndarray:
-    """E^T M E at a pose (4×4): the inertia seen by the actuators, E = ∂q/∂q_a."""
-    from . import closures
-
-    q = robot.configuration(pose)
-    J = closures.closure_jacobian(robot, q)[robot.rows_for(q)]
-    act, pas = robot.actuated_v, robot.passive_v
-    E = np.zeros((robot.nv, 4))
-    E[act] = np.eye(4)
-    E[pas] = -np.linalg.solve(J[:, pas], J[:, act])
-    M = pin.crba(robot.model, robot.model.createData(), q)
-    M = np.triu(M) + np.triu(M, 1).T
-    return E.T @ M @ E
 
 
 def mujoco_replay(robot: Paminsa, traj: Trajectory, duration: float = 2.0, *,
@@ -384,8 +369,6 @@ def mujoco_replay(robot: Paminsa, traj: Trajectory, duration: float = 2.0, *,
 
 
 def _replay(robot, traj, mj, duration, timestep, feedback, bandwidth, damping_ratio, solref, solimp, t_start):
-    from .dynamics import inverse_dynamics
-    from .geometry import actuation_rates
 
     mujoco = _mujoco()
     m, d = mj.model, mj.data
@@ -406,7 +389,7 @@ def _replay(robot, traj, mj, duration, timestep, feedback, bandwidth, damping_ra
     qa_ref, qad_ref, _ = actuation_rates(robot.params, pose, pd_, pdd)
 
     if feedback == "pd":
-        Mr = _reduced_mass_matrix(robot, traj.at(0.0)[0])
+        Mr = reduced_mass_matrix(robot, robot.configuration(traj.at(0.0)[0]))
         Kp, Kd = bandwidth**2 * Mr, 2.0 * damping_ratio * bandwidth * Mr
     else:
         Kp = Kd = np.zeros((4, 4))
@@ -520,8 +503,6 @@ def pinocchio_from_mjcf(mjcf, robot: Paminsa | None = None, traj: Trajectory | N
     -------
     PinocchioMjcfComparison
     """
-    from .dynamics import inverse_dynamics
-    from .trajectory import paper_like
 
     robot = robot or Paminsa()
     xml = _mjcf_text(mjcf)
@@ -626,7 +607,6 @@ def run_validation(robot: Paminsa | None = None, traj: Trajectory | None = None,
     The replay is open loop (``feedback="none"``) unless ``replay_kwargs`` say otherwise; with
     ``with_pd`` a PD-closed replay is run too (``ValidationResults.replay_pd``).
     """
-    from .trajectory import paper_like
 
     robot = robot or Paminsa()
     traj = traj or paper_like(robot.params)

@@ -10,6 +10,7 @@ from conftest import S, random_rates
 
 import paminsa_pin as pp
 from paminsa_pin import closures, simulation, trajectory
+from paminsa_pin.dynamics import reduced_mass_matrix
 from paminsa_pin.paper import PaperModel
 
 
@@ -81,7 +82,7 @@ def test_reduced_mass_matrix(robot, random_poses):
         pdd = rng.uniform(-1, 1, 4)
         _, _, qa_dd = robot0.actuated_rates(p, np.zeros(4), pdd)
         q = robot0.configuration(p)
-        Ma = simulation._Dynamics(robot0, None, robot0.workspace()).reduced_mass(q)
+        Ma = reduced_mass_matrix(robot0, q)
         assert np.allclose(robot0.inverse_dynamics(p, np.zeros(4), pdd), Ma @ qa_dd, rtol=1e-10, atol=1e-12)
         assert np.all(np.linalg.eigvalsh(Ma) > 0)
 

@@ -291,3 +291,11 @@ def test_actuation_rates_shapes(params):
     qa, qad, qadd = geometry.actuation_rates(params, S[None], POSE_RATES[None], np.zeros((1, 4)))
     assert qa.shape == qad.shape == qadd.shape == (1, 4)
     assert qad[0, 3] == pytest.approx(0.1 / 3, abs=1e-15)
+
+
+def test_regular_region_poses(params):
+    poses = geometry.regular_region_poses(params, 700, seed=5)
+    lo, hi = np.array(geometry.REGULAR_REGION).T
+    assert poses.shape == (700, 4) and np.all((poses >= lo) & (poses <= hi))
+    assert np.isfinite(geometry.inverse_geometry(params, poses)).all()  # every pose assembles
+    assert np.array_equal(poses, geometry.regular_region_poses(params, 700, seed=5))
