@@ -67,6 +67,10 @@ class Paminsa:
 
     def __init__(self, params: PaminsaParameters | None = None, *, max_condition: float = 1e4):
         self.params = params if params is not None else PaminsaParameters.paper()
+        if not isinstance(self.params, PaminsaParameters):
+            raise TypeError(f"params must be a PaminsaParameters, got {type(params).__name__}")
+        if not (np.isfinite(max_condition) and max_condition > 1):
+            raise ValueError(f"max_condition must be a finite number > 1, got {max_condition!r}")
         self.max_condition = float(max_condition)
         self.description: Description = load_description(self.params)
         urdf = self.description.urdf

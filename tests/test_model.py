@@ -319,3 +319,10 @@ def test_independent_rows(robot, random_poses):
 def test_both_row_sets_are_used(robot, random_poses):
     seen = {tuple(robot.rows_for(q)) for q in robot.configuration(random_poses)}
     assert len(seen) == 2
+
+
+def test_construction_errors():
+    with pytest.raises(TypeError, match="PaminsaParameters"):
+        Paminsa({"k": 3})
+    with pytest.raises(ValueError, match="max_condition"):
+        Paminsa(max_condition=0.5)
