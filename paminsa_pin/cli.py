@@ -250,6 +250,9 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as exc:  # NaN or malformed values reaching the API
         print(f"paminsa: usage error: {exc}", file=sys.stderr)
         return 2
+    except OSError as exc:  # a file to read that is not there, a folder that cannot be written
+        print(f"paminsa: usage error: cannot access {exc.filename}: {exc.strerror}", file=sys.stderr)
+        return 2
     return 0
 
 

@@ -111,6 +111,9 @@ def test_view_html(tmp_path):
         (["ik", "0", "0", "0"], 2, "usage error"),
         (["frobnicate"], 2, "invalid choice"),
         (["balance", "--option", "B3"], 1, "needs a distance d > 0"),
+        (["dynamics", "--trajectory", "/nonexistent/waypoints.csv"], 2, "cannot access /nonexistent/waypoints.csv"),
+        (["urdf", "--out", "/proc/no/such/folder"], 2, "cannot access"),
+        (["statics", "0", "0", "0", "-0.3", "--payload-mass", "-1"], 2, "payload mass must be >= 0 kg"),
     ],
 )
 def test_bad_input(args, status, message):
