@@ -105,6 +105,7 @@ class Context:
 
     def __init__(self, quick: bool):
         from paminsa_pin import trajectory
+        from paminsa_pin.geometry import regular_region_poses
         from paminsa_pin.model import NOMINAL_POSE, Paminsa
 
         self.quick = quick
@@ -120,7 +121,7 @@ class Context:
         self._base = {"rnea": lambda: pin.rnea(m, d, q, v, a),
                       "gravity": lambda: pin.computeGeneralizedGravity(m, d, q)}
         self.measured = {"rnea": [], "gravity": []}
-        self.poses = regular_poses(self.robot, 200 if quick else 1000)
+        self.poses = regular_region_poses(self.robot.params, 200 if quick else 1000, seed=1)
 
 
     def base(self, kind: str) -> float:
@@ -136,20 +137,6 @@ class Context:
     @property
     def gravity(self) -> float:
         return self.base("gravity")
-
-
-def regular_poses(robot, n: int, seed: int = 1) -> np.ndarray:
-    """n regular poses of the test region |x|, |y| ≤ 0.15 m, |θ| ≤ 60°, z ∈ [−0.7, −0.2] m."""
-    from paminsa_pin.geometry import actuation_jacobian, regular_mask
-
-    rng = np.random.default_rng(seed)
-    lo = np.array([-0.15, -0.15, -np.pi / 3, -0.65])
-    hi = np.array([0.15, 0.15, np.pi / 3, -0.25])
-    p = lo + (hi - lo) * rng.random((4 * n, 4))
-    ok = regular_mask(robot.params, p, 1e3)
-    p = p[ok]
-    ok = np.abs(np.linalg.det(actuation_jacobian(robot.params, p)[:, :3, :3])) > 0
-    return p[ok][:n]
 
 
 # ---------------------------------------------------------------------------- items
@@ -400,10 +387,13 @@ def run(quick: bool = False, skip=(), log=print) -> dict:
     return {
         "machine": machine(),
         "quick": quick,
-        "baselines": {"rnea_us": statistics.median(c.measured["rnea"]) * 1e6,
-                      "generalized_gravity_us": statistics.median(c.measured["gravity"]) * 1e6,
-                      "rnea_us_all": [x * 1e6 for x in c.measured["rnea"]],
-                      "generalized_gravity_us_all": [x * 1e6 for x in c.measured["gravity"]]},
+        "baselines": {  # medians of the baselines measured next to the items that ran
+            f"{name}_us": statistics.median(c.measured[key]) * 1e6 if c.measured[key] else None
+            for name, key in (("rnea", "rnea"), ("generalized_gravity", "gravity"))
+        } | {
+            f"{name}_us_all": [x * 1e6 for x in c.measured[key]]
+            for name, key in (("rnea", "rnea"), ("generalized_gravity", "gravity"))
+        },
         "items": items,
         "wall_s": time.perf_counter() - t0,
     }
@@ -426,8 +416,11 @@ def markdown(res: dict) -> str:
         "",
         f"{m['cpu']}, {m['cores']} cores, {m['platform']}; Python {m['python']}, numpy {m['numpy']}, "
         f"pinocchio {m['pinocchio']}; {m['date']}{' (quick mode)' if res['quick'] else ''}.",
-        f"Baselines: bare `pin.rnea` {res['baselines']['rnea_us']:.2f} µs, "
-        f"`computeGeneralizedGravity` {res['baselines']['generalized_gravity_us']:.2f} µs (medians).",
+        "Baselines: " + ", ".join(
+            f"{label} {b:.2f} µs" for label, b in (("bare `pin.rnea`", res["baselines"]["rnea_us"]),
+                                                   ("`computeGeneralizedGravity`",
+                                                    res["baselines"]["generalized_gravity_us"]))
+            if b is not None) + " (medians).",
         "",
         "| item | value | unit | ratio | ratio of | target | met |",
         "|---|---|---|---|---|---|---|",

@@ -74,10 +74,16 @@ def _gravity_terms(robot: Paminsa, q: np.ndarray, payload: Payload | None, ws) -
     return pin.computeStaticTorque(m, d, q, payload.external_forces(robot, d))
 
 
-def _project(robot: Paminsa, J_rows: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """τ_a = b_a − J_aᵀ J_p⁻ᵀ b_p on the independent rows (actuated/passive split)."""
-    act, pas = robot.actuated_v, robot.passive_v
-    return b[act] - J_rows[:, act].T @ _solve(J_rows[:, pas].T, b[pas])
+def _split_jacobian_T(robot: Paminsa, q: np.ndarray, k: int, ws) -> np.ndarray:
+    """Transposed independent closure rows of row set k at q, passive joints first: (nv, 20)."""
+    J = closures.closure_jacobian(robot, q, ws)
+    return J.take(robot._row_takers[k]).reshape(len(robot.passive_v), -1).T
+
+
+def _project(robot: Paminsa, JT: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """τ_a = b_a − J_aᵀ f with J_pᵀ f = b_p (the actuated/passive split of Sᵀτ + Jᵀf = b)."""
+    npas = len(robot.passive_v)
+    return b[robot.actuated_v] - JT[npas:] @ _solve(JT[:npas], b[robot.passive_v])
 
 
 def _solve(M: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -108,14 +114,13 @@ def static_torques(robot: Paminsa, pose, payload: Payload | None = None) -> np.n
     check_regular(robot, poses, single)
     ws = robot._ws
     m, d = robot.model, ws.data
-    act, pas = robot.actuated_v, robot.passive_v
-    first, takers, npas = robot.first_row_set(q), robot._row_takers, len(pas)
+    first = robot.first_row_set(q)
     out = np.empty((poses.shape[0], 4))
     for i in range(poses.shape[0]):
         qi = q[i]
-        JT = closures.closure_jacobian(robot, qi, ws).take(takers[0 if first[i] else 1]).reshape(npas, -1).T
+        JT = _split_jacobian_T(robot, qi, 0 if first[i] else 1, ws)
         b = pin.computeGeneralizedGravity(m, d, qi) if payload is None else _gravity_terms(robot, qi, payload, ws)
-        out[i] = b[act] - JT[npas:] @ _solve(JT[:npas], b[pas])  # J_pᵀ f = b_p, τ = b_a − J_aᵀ f
+        out[i] = _project(robot, JT, b)
     return like_input(out, single)
 
 
@@ -147,9 +152,10 @@ def static_torque_contributions(robot: Paminsa, pose) -> dict[str, np.ndarray]:
     elements = mass_elements(robot)
     out = {name: np.empty((poses.shape[0], 4)) for name, *_ in elements}
     gz = robot.params.g
+    first = robot.first_row_set(q)
     for i in range(poses.shape[0]):
-        J = closures.closure_jacobian(robot, q[i], ws)[robot.rows_for(q[i])]
+        JT = _split_jacobian_T(robot, q[i], 0 if first[i] else 1, ws)
         for name, joint, com, mass in elements:
             Jc = pin.getFrameJacobian(m, ws.data, joint, com, pin.LOCAL_WORLD_ALIGNED)
-            out[name][i] = _project(robot, J, mass * gz * Jc[2])  # ∂(m g z_c)/∂q
+            out[name][i] = _project(robot, JT, mass * gz * Jc[2])  # ∂(m g z_c)/∂q
     return {name: like_input(val, single) for name, val in out.items()}
