@@ -52,7 +52,11 @@ def check_regular(robot: Paminsa, poses: np.ndarray, single: bool = False) -> np
     return Ja
 
 
-def _tree_configurations(robot: Paminsa, poses: np.ndarray, single: bool) -> np.ndarray:
+def tree_configurations(robot: Paminsa, poses: np.ndarray, single: bool = False) -> np.ndarray:
+    """Tree configurations (N, nq) for checked poses (N, 4) (m, rad); see :func:`configuration`.
+
+    ``single`` only words the errors for one pose (no sample index).
+    """
     g = leg_geometry(robot.params, poses, single=single)
     qi = robot.q_index
     q = np.zeros((poses.shape[0], robot.nq))
@@ -80,7 +84,7 @@ def configuration(robot: Paminsa, pose) -> np.ndarray:
         Platform pose (x, y, θ, z): m, m, rad, m.
     """
     poses, single = as_batch(pose, "pose")
-    return like_input(_tree_configurations(robot, poses, single), single)
+    return like_input(tree_configurations(robot, poses, single), single)
 
 
 def platform_pose(robot: Paminsa, q: np.ndarray, ws: Workspace | None = None) -> np.ndarray:
@@ -183,7 +187,7 @@ def closed_loop_states(robot: Paminsa, poses, pose_dot, pose_ddot, single=False,
     Per sample: one ``computeJointJacobians`` and closure evaluation give J; v follows; one
     ``forwardKinematics(q, v, 0)`` and closure evaluation give the drift γ; a follows.
     """
-    q = _tree_configurations(robot, poses, single)  # raises first for unassemblable poses
+    q = tree_configurations(robot, poses, single)  # raises first for unassemblable poses
     check_regular(robot, poses, single)
     _, qa_d, qa_dd = actuation_rates(robot.params, poses, pose_dot, pose_ddot, single=single)
     ws = ws or robot._ws

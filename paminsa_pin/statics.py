@@ -15,7 +15,7 @@ from scipy.linalg.lapack import dgesv as _gesv
 
 from . import closures
 from ._arrays import as_batch, like_input
-from .kinematics import _tree_configurations, check_regular
+from .kinematics import tree_configurations, check_regular
 from .description import link_inertials
 from .model import Paminsa
 
@@ -110,7 +110,7 @@ def static_torques(robot: Paminsa, pose, payload: Payload | None = None) -> np.n
         (τ1, τ2, τ3) in N·m for M1–M3 and the force of M4 in N (positive along +q_a).
     """
     poses, single = as_batch(pose, "pose")
-    q = _tree_configurations(robot, poses, single)  # raises first for unassemblable poses
+    q = tree_configurations(robot, poses, single)  # raises first for unassemblable poses
     check_regular(robot, poses, single)
     ws = robot._ws
     m, d = robot.model, ws.data
@@ -146,7 +146,7 @@ def static_torque_contributions(robot: Paminsa, pose) -> dict[str, np.ndarray]:
         eq. (2)–(3). They sum to :func:`static_torques`.
     """
     poses, single = as_batch(pose, "pose")
-    q = _tree_configurations(robot, poses, single)  # raises first for unassemblable poses
+    q = tree_configurations(robot, poses, single)  # raises first for unassemblable poses
     check_regular(robot, poses, single)
     m, ws = robot.model, robot._ws
     elements = mass_elements(robot)
