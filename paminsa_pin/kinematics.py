@@ -185,7 +185,8 @@ def closed_loop_states(robot: Paminsa, poses, pose_dot, pose_ddot, single=False,
     ``J_a`` their actuated block.
 
     Per sample: one ``computeJointJacobians`` and closure evaluation give J; v follows; one
-    ``forwardKinematics(q, v, 0)`` and closure evaluation give the drift γ; a follows.
+    ``forwardKinematics(q, v, (q̈_a, 0))`` and closure evaluation give the closures' acceleration
+    error there, J_a q̈_a + γ; a_p follows.
     """
     q = tree_configurations(robot, poses, single)  # raises first for unassemblable poses
     check_regular(robot, poses, single)
@@ -195,8 +196,7 @@ def closed_loop_states(robot: Paminsa, poses, pose_dot, pose_ddot, single=False,
     act, pas = robot.actuated_v, robot.passive_v
     first, rows, takers = robot.first_row_set(q), robot._row_sets, robot._row_takers
     calcs = [(cm.calc, cd) for cm, cd in zip(robot.constraint_models, ws.constraint_datas)]
-    drift = np.empty((len(calcs), 3))
-    zero = np.zeros(robot.nv)
+    accel_error = np.empty((len(calcs), 3))
     n, nv, npas = poses.shape[0], robot.nv, len(pas)
     V, A = np.zeros((n, nv)), np.zeros((n, nv))
     V[:, act], A[:, act] = qa_d, qa_dd
@@ -207,13 +207,12 @@ def closed_loop_states(robot: Paminsa, poses, pose_dot, pose_ddot, single=False,
         lu, Ja = _lu(J[:, :npas]), J[:, npas:]
         v = V[i]
         v[pas] = -_getrs(lu[0], lu[1], Ja @ qa_d[i])[0]
-        pin.forwardKinematics(m, d, qi, v, zero)
-        for j, (calc, cd) in enumerate(calcs):  # the closures again, now with velocities: γ
+        a = A[i]  # (q̈_a, 0): the closures' acceleration error there is J_a q̈_a + γ
+        pin.forwardKinematics(m, d, qi, v, a)
+        for j, (calc, cd) in enumerate(calcs):
             calc(m, d, cd)
-            drift[j] = cd.constraint_acceleration_error
-        gamma = drift.ravel()[rows[k]]
-        a = A[i]
-        a[pas] = -_getrs(lu[0], lu[1], Ja @ qa_dd[i] + gamma)[0]
+            accel_error[j] = cd.constraint_acceleration_error
+        a[pas] = -_getrs(lu[0], lu[1], accel_error.ravel()[rows[k]])[0]
         yield i, qi, v, a, lu, Ja
 
 
