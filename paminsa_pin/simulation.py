@@ -9,6 +9,7 @@ Optional Baumgarte terms pull the closures back: J a = −γ − 2ζω J v − �
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -99,11 +100,15 @@ def sampled_efforts(times, values) -> Callable[[float, object], np.ndarray]:
     coeffs = scipy.interpolate.CubicSpline(times, values, axis=0).c  # (4, N − 1, 4): cubic per interval
     last = len(times) - 2
 
+    cache = [None, None]  # the last (t, efforts): RK4's two midpoint stages share their time
+
     def efforts(t, state=None):
-        i = min(max(int(np.searchsorted(times, t, side="right")) - 1, 0), last)
-        h = min(max(t, times[0]), times[-1]) - times[i]
-        c = coeffs[:, i]
-        return ((c[0] * h + c[1]) * h + c[2]) * h + c[3]
+        if t != cache[0]:
+            i = min(max(int(np.searchsorted(times, t, side="right")) - 1, 0), last)
+            h = min(max(t, times[0]), times[-1]) - times[i]
+            c = coeffs[:, i]
+            cache[0], cache[1] = t, ((c[0] * h + c[1]) * h + c[2]) * h + c[3]
+        return cache[1].copy()
 
     return efforts
 
@@ -167,7 +172,7 @@ def simulate(
 
     def control(t, q, v):
         tau = np.asarray(efforts(t, (q, v)), dtype=float)
-        if tau.shape != (4,) or not np.all(np.isfinite(tau)):
+        if tau.shape != (4,) or not math.isfinite(tau.sum()):  # a NaN or inf makes the sum non-finite
             raise ValueError(f"efforts at t = {t:.6g} s must be 4 finite values, got {tau!r}")
         if reference is not None:
             p, pd, pdd = (x[None] for x in reference.at(t))
