@@ -159,7 +159,8 @@ def run_report(params: PaminsaParameters | None = None, out: str | Path = "repor
 
 
 def _fmt(v, digits: int = 6) -> str:
-    return f"{v:.{digits}g}"
+    """A number for the tables; round-off below 1e-12 (efforts, angles at symmetric poses) is 0."""
+    return "0" if abs(v) < 1e-12 else f"{v:.{digits}g}"
 
 
 def _markdown(n: dict) -> str:
