@@ -41,6 +41,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ._arrays import as_batch
 from .exceptions import SingularityError, WorkspaceError
 from .geometry import actuation_rates, leg_geometry
 from .parameters import PaminsaParameters
@@ -281,15 +282,10 @@ def _positive(name: str, value, unit: str) -> float:
 
 
 def _as_pose(value, name: str) -> np.ndarray:
-    try:
-        p = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be a pose (x, y, θ, z) of 4 numbers, got {value!r}") from exc
-    if p.shape != (4,):
-        raise ValueError(f"{name} must be a pose (x, y, θ, z) of shape (4,), got shape {p.shape}")
-    if not np.all(np.isfinite(p)):
-        raise ValueError(f"{name} must be finite, got {p.tolist()}")
-    return p
+    poses, single = as_batch(value, name)
+    if not single:
+        raise ValueError(f"{name} must be one pose (x, y, θ, z) of shape (4,), got shape {poses.shape}")
+    return poses[0]
 
 
 def _as_waypoints(waypoints) -> np.ndarray:
