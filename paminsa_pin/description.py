@@ -22,12 +22,9 @@ from .parameters import INERTIAS, LENGTHS, MASSES, PaminsaParameters
 
 def _urdf_dir() -> Path:
     """``urdf/`` of the source tree, or the same files installed as ``paminsa_pin.urdf``."""
-    source = Path(__file__).resolve().parent.parent / "urdf"
-    if (source / "paminsa.urdf.xacro").exists():
-        return source
-    from importlib.resources import files
-
-    return Path(str(files("paminsa_pin.urdf")))
+    here = Path(__file__).resolve().parent
+    source = here.parent / "urdf"  # a source checkout or an editable install
+    return source if (source / "paminsa.urdf.xacro").exists() else here / "urdf"
 
 
 URDF_DIR = _urdf_dir()
