@@ -10,13 +10,22 @@
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
+from hypothesis import settings
 from hypothesis import strategies as st
 
 from paminsa_pin import geometry
 from paminsa_pin.model import Paminsa
 from paminsa_pin.parameters import PaminsaParameters
+
+# CI runs the property tests on a fixed sequence of examples (reproducible failures); a developer's
+# run explores new ones and keeps what fails in .hypothesis/
+settings.register_profile("ci", derandomize=True, print_blob=True)
+if os.environ.get("CI"):
+    settings.load_profile("ci")
 
 SEED = 20050924  # DETC2005, 24–28 September 2005
 N_DRAWS = 560
