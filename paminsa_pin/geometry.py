@@ -287,10 +287,21 @@ def regular_mask(params: PaminsaParameters, poses: np.ndarray, max_condition: fl
     rho = np.hypot(X1 - X4, p5[..., 2])
     lo, hi = params.rho_range
     ok = ((X1 >= MIN_AXIS_DISTANCE) & (rho > lo * (1 + 1e-9)) & (rho < hi * (1 - 1e-9))).all(axis=1)
+    return ok & (actuation_condition(params, poses) <= max_condition)
+
+
+def actuation_condition(params: PaminsaParameters, poses: np.ndarray) -> np.ndarray:
+    """cond(∂(θ1,θ2,θ3)/∂(x,y,θ)) of each pose (N, 4): (N,), inf where a P5 is on its axis.
+
+    Large at the type-II singularity (x = y = 0, θ = ±arccos(R_pl/R_b)) and near X1 = 0.
+    """
+    with np.errstate(divide="ignore", invalid="ignore"):
+        Ja = actuation_jacobian(params, poses)
+    finite = np.isfinite(Ja).all(axis=(1, 2))
     cond = np.full(poses.shape[0], np.inf)
-    if ok.any():
-        cond[ok] = np.linalg.cond(actuation_jacobian(params, poses[ok])[:, :3, :3])
-    return ok & (cond <= max_condition)
+    if finite.any():
+        cond[finite] = np.linalg.cond(Ja[finite, :3, :3])
+    return cond
 
 
 def regular_region_poses(params: PaminsaParameters, n: int, seed: int = 0, max_condition: float = 1e4) -> np.ndarray:

@@ -19,7 +19,7 @@ from . import closures
 from ._arrays import as_batch, broadcast_rates, like_input
 from .exceptions import ConvergenceError, SingularityError, WorkspaceError
 from .geometry import (
-    actuation_jacobian,
+    actuation_condition,
     actuation_rates,
     direct_geometry,
     leg_geometry,
@@ -29,16 +29,9 @@ from .geometry import (
 from .model import Paminsa, Workspace
 
 
-def check_regular(robot: Paminsa, poses: np.ndarray, single: bool = False) -> np.ndarray:
-    """Raise :class:`SingularityError` where cond(∂(θ1,θ2,θ3)/∂(x,y,θ)) > robot.max_condition.
-
-    Returns the closed-form Jacobians J_a = ∂q_a/∂p, shape (N, 4, 4).
-    """
-    with np.errstate(divide="ignore", invalid="ignore"):
-        Ja = actuation_jacobian(robot.params, poses)
-    finite = np.isfinite(Ja).all(axis=(1, 2))  # not finite: a P5 on its actuator axis
-    cond = np.full(poses.shape[0], np.inf)
-    cond[finite] = np.linalg.cond(Ja[finite, :3, :3])
+def check_regular(robot: Paminsa, poses: np.ndarray, single: bool = False) -> None:
+    """Raise :class:`SingularityError` where cond(∂(θ1,θ2,θ3)/∂(x,y,θ)) > robot.max_condition."""
+    cond = actuation_condition(robot.params, poses)
     bad = ~(cond <= robot.max_condition)
     if bad.any():
         i = int(np.argmax(bad))
@@ -49,7 +42,6 @@ def check_regular(robot: Paminsa, poses: np.ndarray, single: bool = False) -> np
             condition=float(cond[i]),
             index=i,
         )
-    return Ja
 
 
 def tree_configurations(robot: Paminsa, poses: np.ndarray, single: bool = False) -> np.ndarray:
