@@ -145,8 +145,15 @@ def bench_inverse_dynamics(c: Context) -> list[dict]:
     n = len(tr) if not c.quick else 300
     p, pd, pdd = tr.pose[:n], tr.pose_dot[:n], tr.pose_ddot[:n]
     t = median_time(lambda: r.inverse_dynamics(p, pd, pdd), repeat=c.rep) / n
+    tc = median_time(lambda: r.inverse_dynamics(p, pd, pdd, method="constraints"), repeat=c.rep) / n
+    k = n // 2
+    t1 = median_time(lambda: r.inverse_dynamics(p[k], pd[k], pdd[k]), repeat=c.rep, number=20)
     return [item("closed-loop inverse dynamics per sample", t * 1e6, "us", t / c.rnea, "bare pin.rnea",
-                 "<= 10", samples=n)]
+                 "<= 10", samples=n, method="closed_form"),
+            item("closed-loop inverse dynamics per sample, constraint route", tc * 1e6, "us", tc / c.rnea,
+                 "bare pin.rnea", None, samples=n, method="constraints"),
+            item("closed-loop inverse dynamics, one sample per call", t1 * 1e6, "us", t1 / c.rnea,
+                 "bare pin.rnea", None, method="closed_form")]
 
 
 def bench_statics(c: Context) -> list[dict]:
@@ -155,8 +162,11 @@ def bench_statics(c: Context) -> list[dict]:
     r = c.robot
     n = c.poses.shape[0]
     t = median_time(lambda: r.static_torques(c.poses), repeat=c.rep) / n
+    tc = median_time(lambda: r.static_torques(c.poses, method="constraints"), repeat=c.rep) / n
     out = [item("static efforts per pose", t * 1e6, "us", t / c.gravity, "bare pin.computeGeneralizedGravity",
-                "<= 10", poses=n)]
+                "<= 10", poses=n, method="closed_form"),
+           item("static efforts per pose, constraint route", tc * 1e6, "us", tc / c.gravity,
+                "bare pin.computeGeneralizedGravity", None, poses=n, method="constraints")]
     res = 60 if c.quick else 200
     t0 = time.perf_counter()
     tm = maps.static_torque_map(resolution=res, robot=None, progress=False)

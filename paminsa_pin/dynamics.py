@@ -1,8 +1,12 @@
-"""Closed-loop inverse dynamics by RNEA and the actuated/passive split of the closure equations.
+"""Closed-loop inverse dynamics by RNEA on the tree and a Jacobian-transpose map to the actuators.
 
-Along a consistent state (q, v, a) (``kinematics.state``), Sᵀ τ_a + Jᵀ f = rnea(q, v, a): the
-passive rows give the closure forces f = J_p⁻ᵀ b_p and the actuators τ_a = b_a − J_aᵀ f (the
-Jacobian-transpose map of the statics, with b = rnea instead of the gravity terms).
+Along a consistent state (q, v, a) (``kinematics.state``), b = rnea(q, v, a) is the tree's
+effort; the actuators take τ_a = Eᵀ b with E = ∂q/∂q_a (virtual work). Two routes give E:
+
+- ``method="closed_form"`` (default): E = K J_a⁻¹ from the differentiated closed form
+  (:mod:`paminsa_pin.loop_rates`), vectorized over the batch; one RNEA call per sample.
+- ``method="constraints"``: Sᵀ τ_a + Jᵀ f = b on Pinocchio's independent closure rows; the
+  passive rows give the closure forces f = J_p⁻ᵀ b_p and the actuators τ_a = b_a − J_aᵀ f.
 """
 
 from __future__ import annotations
@@ -14,11 +18,12 @@ from scipy.linalg.lapack import dgetrs as _getrs
 
 from . import closures
 from ._arrays import as_batch, broadcast_rates, like_input
-from .kinematics import closed_loop_states
+from .kinematics import check_method, closed_form_states, closed_loop_states
 from .model import Paminsa
 
 
-def inverse_dynamics(robot: Paminsa, pose, pose_dot=None, pose_ddot=None, *, return_forces: bool = False):
+def inverse_dynamics(robot: Paminsa, pose, pose_dot=None, pose_ddot=None, *, return_forces: bool = False,
+                     method: str = "closed_form"):
     """Actuator efforts that make the platform follow (pose, pose_dot, pose_ddot).
 
     Parameters
@@ -28,6 +33,9 @@ def inverse_dynamics(robot: Paminsa, pose, pose_dot=None, pose_ddot=None, *, ret
         (m/s², rad/s²); the rates default to zero (then the result is the static efforts).
     return_forces : bool
         Also return the closure forces.
+    method : {"closed_form", "constraints"}
+        How E = ∂q/∂q_a and the tree's rates are obtained (see the module); the results agree
+        to round-off, the closed form is several times faster (``benchmarks/``).
 
     Returns
     -------
@@ -44,20 +52,38 @@ def inverse_dynamics(robot: Paminsa, pose, pose_dot=None, pose_ddot=None, *, ret
     n = poses.shape[0]
     pd = broadcast_rates(pose_dot, n, "pose_dot", single)
     pdd = broadcast_rates(pose_ddot, n, "pose_ddot", single)
+    check_method(method)
     m, ws = robot.model, robot._ws
-    act, pas = robot.actuated_v, robot.passive_v
-    tau = np.empty((n, 4))
-    forces = np.empty((n, len(robot.constraint_models), 3)) if return_forces else None
     d = ws.data
-    for i, q, v, a, (lu, piv), Ja in closed_loop_states(robot, poses, pd, pdd, single, ws):
-        b = pin.rnea(m, d, q, v, a)
-        f = _getrs(lu, piv, b[pas], trans=1)[0]  # = scipy.linalg.lu_solve(lu, b_p, trans=1)
-        tau[i] = b[act] - Ja.T @ f
-        if return_forces:
-            J = closures.closure_jacobian(robot, q, ws)
-            forces[i] = scipy.linalg.lstsq(J[:, pas].T, b[pas])[0].reshape(-1, 3)
+    if method == "closed_form":
+        q, rates = closed_form_states(robot, poses, pd, pdd, single)
+        b = np.empty((n, robot.nv))
+        for i in range(n):
+            b[i] = pin.rnea(m, d, q[i], rates.v[i], rates.a[i])
+        tau = rates.actuator_share(b)
+    else:
+        act, pas = robot.actuated_v, robot.passive_v
+        tau, b = np.empty((n, 4)), np.empty((n, robot.nv))
+        q = np.empty((n, robot.nq))
+        for i, qi, v, a, (lu, piv), Ja in closed_loop_states(robot, poses, pd, pdd, single, ws):
+            b[i] = pin.rnea(m, d, qi, v, a)
+            f = _getrs(lu, piv, b[i, pas], trans=1)[0]  # = scipy.linalg.lu_solve(lu, b_p, trans=1)
+            tau[i] = b[i, act] - Ja.T @ f
+            q[i] = qi
     tau = like_input(tau, single)
-    return (tau, like_input(forces, single)) if return_forces else tau
+    if not return_forces:
+        return tau
+    return tau, like_input(_closure_forces(robot, q, b, ws), single)
+
+
+def _closure_forces(robot: Paminsa, q: np.ndarray, b: np.ndarray, ws) -> np.ndarray:
+    """Minimum-norm closure forces (N, 11, 3) balancing the passive efforts b_p: J_pᵀ f = b_p."""
+    pas = robot.passive_v
+    forces = np.empty((q.shape[0], len(robot.constraint_models), 3))
+    for i in range(q.shape[0]):
+        J = closures.closure_jacobian(robot, q[i], ws)
+        forces[i] = scipy.linalg.lstsq(J[:, pas].T, b[i, pas])[0].reshape(-1, 3)
+    return forces
 
 
 def actuation_map(robot: Paminsa, q: np.ndarray, ws=None) -> np.ndarray:

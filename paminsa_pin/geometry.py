@@ -236,18 +236,9 @@ def valid_modes(params: PaminsaParameters, q_a: np.ndarray, modes: np.ndarray) -
     return ok
 
 
-def actuation_rates(
-    params: PaminsaParameters, poses: np.ndarray, pose_dot: np.ndarray, pose_ddot: np.ndarray, *, single: bool = False
-):
-    """Closed-form actuated rates from platform rates, all arrays (N, 4).
-
-    Returns ``(q_a, q_a_dot, q_a_ddot)`` = (θ_k, Z), their first and second time derivatives
-    (rad, rad/s, rad/s²; m, m/s, m/s²): q̇_a = J_a ṗ and q̈_a = J_a p̈ + J̇_a ṗ, written out
-    from θ_k = atan2(d_y, d_x) − β_off,k with d = P5_k,xy − e_k.
-    """
-    g = leg_geometry(params, poses, single=single)
-    e = axis_points(params)
-    d = platform_points(params, poses)[..., :2] - e[None]
+def p5_rates(params: PaminsaParameters, poses: np.ndarray, pose_dot: np.ndarray, pose_ddot: np.ndarray):
+    """d_k = P5_k,xy − e_k and its time derivatives, each (N, 3, 2) m, m/s, m/s² (specification §1)."""
+    d = platform_points(params, poses)[..., :2] - axis_points(params)[None]
     ang = poses[:, 2][:, None] + GAMMA[None, :]
     c, s = np.cos(ang), np.sin(ang)
     thd, thdd = pose_dot[:, 2][:, None], pose_ddot[:, 2][:, None]
@@ -260,12 +251,36 @@ def actuation_rates(
         ],
         -1,
     )
+    return d, dd, ddd
+
+
+def polar_rates(d: np.ndarray, dd: np.ndarray, ddd: np.ndarray):
+    """Rates of the polar coordinates (|d|, atan2 d) of planar vectors d (…, 2) from ḋ, d̈.
+
+    Returns ``(r_dot, r_ddot, angle_dot, angle_ddot)`` (m/s, m/s², rad/s, rad/s²).
+    """
     r2 = d[..., 0] ** 2 + d[..., 1] ** 2
+    r = np.sqrt(r2)
+    dot = d[..., 0] * dd[..., 0] + d[..., 1] * dd[..., 1]
     cross = d[..., 0] * dd[..., 1] - d[..., 1] * dd[..., 0]
-    theta_dot = cross / r2
-    theta_ddot = (d[..., 0] * ddd[..., 1] - d[..., 1] * ddd[..., 0]) / r2 - 2 * np.einsum(
-        "nki,nki->nk", d, dd
-    ) * cross / r2**2
+    r_dot = dot / r
+    r_ddot = (dd[..., 0] ** 2 + dd[..., 1] ** 2 + d[..., 0] * ddd[..., 0] + d[..., 1] * ddd[..., 1]) / r - dot**2 / r**3
+    angle_dot = cross / r2
+    angle_ddot = (d[..., 0] * ddd[..., 1] - d[..., 1] * ddd[..., 0]) / r2 - 2 * dot * cross / r2**2
+    return r_dot, r_ddot, angle_dot, angle_ddot
+
+
+def actuation_rates(
+    params: PaminsaParameters, poses: np.ndarray, pose_dot: np.ndarray, pose_ddot: np.ndarray, *, single: bool = False
+):
+    """Closed-form actuated rates from platform rates, all arrays (N, 4).
+
+    Returns ``(q_a, q_a_dot, q_a_ddot)`` = (θ_k, Z), their first and second time derivatives
+    (rad, rad/s, rad/s²; m, m/s, m/s²): q̇_a = J_a ṗ and q̈_a = J_a p̈ + J̇_a ṗ, written out
+    from θ_k = atan2(d_y, d_x) − β_off,k with d = P5_k,xy − e_k.
+    """
+    g = leg_geometry(params, poses, single=single)
+    _, _, theta_dot, theta_ddot = polar_rates(*p5_rates(params, poses, pose_dot, pose_ddot))
     k = params.k
     q_a = np.column_stack([g.theta, g.Z])
     q_a_dot = np.column_stack([theta_dot, pose_dot[:, 3] / k])
@@ -290,13 +305,17 @@ def regular_mask(params: PaminsaParameters, poses: np.ndarray, max_condition: fl
     return ok & (actuation_condition(params, poses) <= max_condition)
 
 
-def actuation_condition(params: PaminsaParameters, poses: np.ndarray) -> np.ndarray:
+def actuation_condition(params: PaminsaParameters, poses: np.ndarray, J_a: np.ndarray | None = None) -> np.ndarray:
     """cond(∂(θ1,θ2,θ3)/∂(x,y,θ)) of each pose (N, 4): (N,), inf where a P5 is on its axis.
 
     Large at the type-II singularity (x = y = 0, θ = ±arccos(R_pl/R_b)) and near X1 = 0.
+    ``J_a`` is :func:`actuation_jacobian` of the poses if already at hand.
     """
-    with np.errstate(divide="ignore", invalid="ignore"):
-        Ja = actuation_jacobian(params, poses)
+    if J_a is not None:
+        Ja = J_a
+    else:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            Ja = actuation_jacobian(params, poses)
     finite = np.isfinite(Ja).all(axis=(1, 2))
     cond = np.full(poses.shape[0], np.inf)
     if finite.any():

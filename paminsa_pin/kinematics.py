@@ -2,8 +2,10 @@
 
 ``configuration`` places the tree on the loop from the closed form of the specification §4;
 ``forward_geometry`` solves the closures with Pinocchio (Gauss-Newton on the anchors'
-residuals); ``state`` builds velocities and accelerations of the tree from the closure
-Jacobians and drifts: v_p = −J_p⁻¹ J_a q̇_a, a_p = −J_p⁻¹ (J_a q̈_a + γ) on the independent rows.
+residuals); ``state`` builds velocities and accelerations of the tree either by differentiating
+the closed form (``method="closed_form"``, :mod:`paminsa_pin.loop_rates`) or from Pinocchio's
+closure Jacobians and drifts (``method="constraints"``): v_p = −J_p⁻¹ J_a q̇_a,
+a_p = −J_p⁻¹ (J_a q̈_a + γ) on the independent rows. The two agree to round-off.
 """
 
 from __future__ import annotations
@@ -13,12 +15,14 @@ import warnings
 import numpy as np
 import pinocchio as pin
 import scipy.linalg
-from scipy.linalg.lapack import dgetrf as _getrf, dgetrs as _getrs
+from scipy.linalg.lapack import dgetrf as _getrf
+from scipy.linalg.lapack import dgetrs as _getrs
 
 from . import closures
 from ._arrays import as_batch, broadcast_rates, like_input
 from .exceptions import ConvergenceError, SingularityError, WorkspaceError
 from .geometry import (
+    LegGeometry,
     actuation_condition,
     actuation_rates,
     direct_geometry,
@@ -26,12 +30,37 @@ from .geometry import (
     valid_modes,
     wrap,
 )
+from .loop_rates import LoopRates, loop_rates
 from .model import Paminsa, Workspace
 
+#: how the tree's rates on the loop are obtained: closed form (fast) or closure constraints
+METHODS = ("closed_form", "constraints")
 
-def check_regular(robot: Paminsa, poses: np.ndarray, single: bool = False) -> None:
-    """Raise :class:`SingularityError` where cond(∂(θ1,θ2,θ3)/∂(x,y,θ)) > robot.max_condition."""
-    cond = actuation_condition(robot.params, poses)
+
+def check_method(method: str) -> None:
+    """Raise ``ValueError`` unless ``method`` is one of :data:`METHODS`."""
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+
+
+def closed_form_states(robot: Paminsa, poses, pose_dot, pose_ddot, single=False) -> tuple[np.ndarray, LoopRates]:
+    """Tree configurations (N, nq) and closed-form rates of checked poses: ``(q, LoopRates)``.
+
+    Raises like :func:`tree_configurations` and :func:`check_regular`.
+    """
+    g = leg_geometry(robot.params, poses, single=single)  # raises first for unassemblable poses
+    q = tree_configurations(robot, poses, single, g)
+    rates = loop_rates(robot, poses, pose_dot, pose_ddot, g=g)
+    check_regular(robot, poses, single, rates.J_a)
+    return q, rates
+
+
+def check_regular(robot: Paminsa, poses: np.ndarray, single: bool = False, J_a: np.ndarray | None = None) -> None:
+    """Raise :class:`SingularityError` where cond(∂(θ1,θ2,θ3)/∂(x,y,θ)) > robot.max_condition.
+
+    ``J_a`` (N, 4, 4) is the poses' actuation Jacobian if already computed.
+    """
+    cond = actuation_condition(robot.params, poses, J_a)
     bad = ~(cond <= robot.max_condition)
     if bad.any():
         i = int(np.argmax(bad))
@@ -44,12 +73,14 @@ def check_regular(robot: Paminsa, poses: np.ndarray, single: bool = False) -> No
         )
 
 
-def tree_configurations(robot: Paminsa, poses: np.ndarray, single: bool = False) -> np.ndarray:
+def tree_configurations(robot: Paminsa, poses: np.ndarray, single: bool = False, g: LegGeometry | None = None
+                        ) -> np.ndarray:
     """Tree configurations (N, nq) for checked poses (N, 4) (m, rad); see :func:`configuration`.
 
-    ``single`` only words the errors for one pose (no sample index).
+    ``single`` only words the errors for one pose (no sample index); ``g`` is the poses'
+    :func:`~paminsa_pin.geometry.leg_geometry` if already computed.
     """
-    g = leg_geometry(robot.params, poses, single=single)
+    g = leg_geometry(robot.params, poses, single=single) if g is None else g
     qi = robot.q_index
     q = np.zeros((poses.shape[0], robot.nq))
     q[:, qi["joint1"]] = g.Z
@@ -208,7 +239,8 @@ def closed_loop_states(robot: Paminsa, poses, pose_dot, pose_ddot, single=False,
         yield i, qi, v, a, lu, Ja
 
 
-def state(robot: Paminsa, pose, pose_dot=None, pose_ddot=None, ws: Workspace | None = None):
+def state(robot: Paminsa, pose, pose_dot=None, pose_ddot=None, ws: Workspace | None = None, *,
+          method: str = "closed_form"):
     """Consistent tree state (q, v, a) on the closed loop.
 
     Parameters
@@ -216,6 +248,9 @@ def state(robot: Paminsa, pose, pose_dot=None, pose_ddot=None, ws: Workspace | N
     pose, pose_dot, pose_ddot : array_like, shape (4,) or (N, 4)
         Platform pose (m, m, rad, m) and its first and second time derivatives (per s, per s²);
         rates default to zero.
+    method : {"closed_form", "constraints"}
+        Differentiate the closed-form tree configuration, or solve Pinocchio's closure
+        Jacobians and drifts per sample (slower; the two agree to round-off).
 
     Returns
     -------
@@ -226,6 +261,10 @@ def state(robot: Paminsa, pose, pose_dot=None, pose_ddot=None, ws: Workspace | N
     n = poses.shape[0]
     pd = broadcast_rates(pose_dot, n, "pose_dot", single)
     pdd = broadcast_rates(pose_ddot, n, "pose_ddot", single)
+    check_method(method)
+    if method == "closed_form":
+        q, rates = closed_form_states(robot, poses, pd, pdd, single)
+        return like_input(q, single), like_input(rates.v, single), like_input(rates.a, single)
     q, v, a = (np.zeros((n, robot.nq)) for _ in range(3))
     for i, qi, vi, ai, _, _ in closed_loop_states(robot, poses, pd, pdd, single, ws):
         q[i], v[i], a[i] = qi, vi, ai

@@ -97,6 +97,9 @@ class Paminsa:
         self._row_takers = tuple((r[:, None] * self.nv + columns[None, :]).ravel() for r in self._row_sets)
         from .closures import mobility  # local: closures and kinematics import this module
         from .kinematics import configuration
+        from .loop_rates import source_map
+
+        self._source_map = source_map(self)
 
         self.mobility = mobility(self, configuration(self, NOMINAL_POSE))
 
@@ -229,11 +232,11 @@ class Paminsa:
 
         return forward_geometry(self, q_a, near=near, **kwargs)
 
-    def state(self, pose, pose_dot=None, pose_ddot=None):
-        """Consistent tree state (q, v, a) for platform pose, rates (m, rad, /s, /s²)."""
+    def state(self, pose, pose_dot=None, pose_ddot=None, **kwargs):
+        """Consistent tree state (q, v, a) for platform pose, rates (m, rad, /s, /s²); see kinematics."""
         from .kinematics import state
 
-        return state(self, pose, pose_dot, pose_ddot)
+        return state(self, pose, pose_dot, pose_ddot, **kwargs)
 
     def actuated_rates(self, pose, pose_dot=None, pose_ddot=None):
         """(q_a, q̇_a, q̈_a) for platform pose and rates (rad, m and their rates)."""
@@ -241,11 +244,11 @@ class Paminsa:
 
         return actuated_rates(self, pose, pose_dot, pose_ddot)
 
-    def static_torques(self, pose, payload=None):
+    def static_torques(self, pose, payload=None, **kwargs):
         """Holding efforts (M1, M2, M3, M4) [N·m, N·m, N·m, N]; see statics."""
         from .statics import static_torques
 
-        return static_torques(self, pose, payload=payload)
+        return static_torques(self, pose, payload=payload, **kwargs)
 
     def static_torque_contributions(self, pose):
         """Share of every body and joint mass in the static efforts; see statics."""

@@ -53,7 +53,7 @@ class _Dynamics:
     def __init__(self, robot: Paminsa, baumgarte: tuple[float, float] | None, ws: Workspace):
         self.robot, self.ws = robot, ws
         self.kp, self.kd = (0.0, 0.0) if baumgarte is None else baumgarte
-        self._pairs = list(zip(robot.constraint_models, ws.constraint_datas))
+        self._pairs = [(cm.calc, cd) for cm, cd in zip(robot.constraint_models, ws.constraint_datas)]
         self._drift = np.zeros((len(self._pairs), 3))  # γ of every point closure, m/s²
         self._tau = np.zeros(robot.nv)
         nv = robot.nv  # flat indices of the rows of each set in a stacked Jacobian (33, nv)
@@ -65,14 +65,14 @@ class _Dynamics:
         One ``computeAllTerms`` serves the closures (its kinematics and Jacobians are those the
         anchors need) and the KKT solve of ``forwardDynamics``.
         """
-        robot, m, d, drift = self.robot, self.robot.model, self.ws.data, self._drift
+        robot, m, d, drift, ws = self.robot, self.robot.model, self.ws.data, self._drift, self.ws
         pin.computeAllTerms(m, d, q, v)
-        for j, (cm, cd) in enumerate(self._pairs):
-            cm.calc(m, d, cd)
+        for j, (calc, cd) in enumerate(self._pairs):
+            calc(m, d, cd)
             drift[j] = cd.constraint_acceleration_error
         rows = robot._row_sets[k]
-        J = closures.jacobian_from(robot, self.ws).take(self._takers[k]).reshape(len(rows), -1)
-        gamma = drift.ravel()[rows]
+        J = pin.getConstraintsJacobian(m, d, ws.models, ws.datas).take(self._takers[k]).reshape(len(rows), -1)
+        gamma = drift.ravel().take(rows)
         if self.kp or self.kd:
             r = closures.stacked(self.ws, "constraint_position_error")[rows]
             gamma = gamma + self.kd * (J @ v) + self.kp * r

@@ -1,8 +1,12 @@
 """Statics: actuator holding efforts by Jacobian-transpose maps of Pinocchio's gravity terms.
 
-On the closed loop, Sᵀ τ_a + Jᵀ f = g(q) (Pinocchio's generalized gravity). The passive rows of
-the independent closure rows give f = J_p⁻ᵀ g_p and the actuators' share τ_a = g_a − J_aᵀ f,
-which is Eᵀ g with E = ∂q/∂q_a = [I; −J_p⁻¹ J_a]: the paper's eqs. (1)–(3), all masses at once.
+The actuators hold τ_a = Eᵀ g(q) (Pinocchio's generalized gravity g, E = ∂q/∂q_a): the paper's
+eqs. (1)–(3), all masses at once. Two routes give E (as in :mod:`paminsa_pin.dynamics`):
+
+- ``method="closed_form"`` (default): E = K J_a⁻¹ from the differentiated closed form,
+  τ_a = J_a⁻ᵀ Kᵀ g (:mod:`paminsa_pin.loop_rates`);
+- ``method="constraints"``: Sᵀ τ_a + Jᵀ f = g on Pinocchio's independent closure rows; the
+  passive rows give f = J_p⁻ᵀ g_p and the actuators τ_a = g_a − J_aᵀ f, E = [I; −J_p⁻¹ J_a].
 """
 
 from __future__ import annotations
@@ -15,8 +19,8 @@ from scipy.linalg.lapack import dgesv as _gesv
 
 from . import closures
 from ._arrays import as_batch, like_input
-from .kinematics import tree_configurations, check_regular
 from .description import link_inertials
+from .kinematics import check_method, check_regular, closed_form_states, tree_configurations
 from .model import Paminsa
 
 
@@ -66,12 +70,18 @@ class Payload:
         return fext
 
 
-def _gravity_terms(robot: Paminsa, q: np.ndarray, payload: Payload | None, ws) -> np.ndarray:
+def _gravity_batch(robot: Paminsa, q: np.ndarray, payload: Payload | None, ws) -> np.ndarray:
+    """Generalized gravity (and payload) terms g(q) of the tree for configurations (N, nq): (N, nv)."""
     m, d = robot.model, ws.data
+    b = np.empty((q.shape[0], robot.nv))
     if payload is None:
-        return pin.computeGeneralizedGravity(m, d, q)
-    pin.framesForwardKinematics(m, d, q)
-    return pin.computeStaticTorque(m, d, q, payload.external_forces(robot, d))
+        for i in range(q.shape[0]):
+            b[i] = pin.computeGeneralizedGravity(m, d, q[i])
+        return b
+    for i in range(q.shape[0]):
+        pin.framesForwardKinematics(m, d, q[i])
+        b[i] = pin.computeStaticTorque(m, d, q[i], payload.external_forces(robot, d))
+    return b
 
 
 def _split_jacobian_T(robot: Paminsa, q: np.ndarray, k: int, ws) -> np.ndarray:
@@ -94,7 +104,7 @@ def _solve(M: np.ndarray, b: np.ndarray) -> np.ndarray:
     return x
 
 
-def static_torques(robot: Paminsa, pose, payload: Payload | None = None) -> np.ndarray:
+def static_torques(robot: Paminsa, pose, payload: Payload | None = None, *, method: str = "closed_form") -> np.ndarray:
     """Actuator holding efforts τ_st = ∂V/∂q_a on the closed loop (paper eqs. (1)–(3)).
 
     Parameters
@@ -103,6 +113,8 @@ def static_torques(robot: Paminsa, pose, payload: Payload | None = None) -> np.n
         Platform pose (x, y, θ, z): m, m, rad, m.
     payload : Payload, optional
         A point mass on the platform or a wrench applied to it.
+    method : {"closed_form", "constraints"}
+        How E = ∂q/∂q_a is obtained (see the module); the results agree to round-off.
 
     Returns
     -------
@@ -110,17 +122,18 @@ def static_torques(robot: Paminsa, pose, payload: Payload | None = None) -> np.n
         (τ1, τ2, τ3) in N·m for M1–M3 and the force of M4 in N (positive along +q_a).
     """
     poses, single = as_batch(pose, "pose")
+    check_method(method)
+    ws = robot._ws
+    if method == "closed_form":
+        zeros = np.zeros_like(poses)
+        q, rates = closed_form_states(robot, poses, zeros, zeros, single)
+        return like_input(rates.actuator_share(_gravity_batch(robot, q, payload, ws)), single)
     q = tree_configurations(robot, poses, single)  # raises first for unassemblable poses
     check_regular(robot, poses, single)
-    ws = robot._ws
-    m, d = robot.model, ws.data
-    first = robot.first_row_set(q)
+    first, b = robot.first_row_set(q), _gravity_batch(robot, q, payload, ws)
     out = np.empty((poses.shape[0], 4))
     for i in range(poses.shape[0]):
-        qi = q[i]
-        JT = _split_jacobian_T(robot, qi, 0 if first[i] else 1, ws)
-        b = pin.computeGeneralizedGravity(m, d, qi) if payload is None else _gravity_terms(robot, qi, payload, ws)
-        out[i] = _project(robot, JT, b)
+        out[i] = _project(robot, _split_jacobian_T(robot, q[i], 0 if first[i] else 1, ws), b[i])
     return like_input(out, single)
 
 
@@ -146,16 +159,15 @@ def static_torque_contributions(robot: Paminsa, pose) -> dict[str, np.ndarray]:
         eq. (2)–(3). They sum to :func:`static_torques`.
     """
     poses, single = as_batch(pose, "pose")
-    q = tree_configurations(robot, poses, single)  # raises first for unassemblable poses
-    check_regular(robot, poses, single)
+    zeros = np.zeros_like(poses)
+    q, rates = closed_form_states(robot, poses, zeros, zeros, single)
     m, ws = robot.model, robot._ws
     elements = mass_elements(robot)
-    out = {name: np.empty((poses.shape[0], 4)) for name, *_ in elements}
     gz = robot.params.g
-    first = robot.first_row_set(q)
+    b = np.empty((len(elements), poses.shape[0], robot.nv))
     for i in range(poses.shape[0]):
-        JT = _split_jacobian_T(robot, q[i], 0 if first[i] else 1, ws)
-        for name, joint, com, mass in elements:
+        pin.computeJointJacobians(m, ws.data, q[i])
+        for e, (_, joint, com, mass) in enumerate(elements):
             Jc = pin.getFrameJacobian(m, ws.data, joint, com, pin.LOCAL_WORLD_ALIGNED)
-            out[name][i] = _project(robot, JT, mass * gz * Jc[2])  # ∂(m g z_c)/∂q
-    return {name: like_input(val, single) for name, val in out.items()}
+            b[e, i] = mass * gz * Jc[2]  # ∂(m g z_c)/∂q
+    return {name: like_input(rates.actuator_share(b[e]), single) for e, (name, *_) in enumerate(elements)}

@@ -406,6 +406,8 @@ def through(waypoints, params: PaminsaParameters | None = None, max_acceleration
 
     Raises
     ------
+    TypeError
+        If ``params`` is not a :class:`PaminsaParameters` (e.g. a robot).
     ValueError
         Malformed waypoints (shape, NaN/inf; the message names the waypoint), nonpositive
         ``max_acceleration`` or ``rate``, negative dwell, or nothing to do (no motion, no dwell).
@@ -413,6 +415,9 @@ def through(waypoints, params: PaminsaParameters | None = None, max_acceleration
         If a sample cannot be assembled; the message gives the first bad sample's time.
     """
     params = PaminsaParameters.paper() if params is None else params
+    if not isinstance(params, PaminsaParameters):
+        hint = "; pass robot.params" if hasattr(params, "params") else ""
+        raise TypeError(f"params must be a PaminsaParameters, got {type(params).__name__}{hint}")
     w = _as_waypoints(waypoints)
     a_max = _positive("max_acceleration", max_acceleration, "m/s²")
     rate = _positive("rate", rate, "Hz")

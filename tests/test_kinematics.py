@@ -28,10 +28,11 @@ from paminsa_pin.exceptions import ConvergenceError, PaminsaError, SingularityEr
 THETA_SINGULAR = np.arccos(0.1 / 0.35)  # spec §4: type-II singularity at x = y = 0, 73.40°
 
 
-@pytest.fixture(scope="module")
-def states(robot, random_poses):
+@pytest.fixture(scope="module", params=kinematics.METHODS)
+def states(robot, random_poses, request):
+    """Consistent states of the random poses by either method (closed form, constraints)."""
     pd, pdd = random_rates(len(random_poses))
-    q, v, a = robot.state(random_poses, pd, pdd)
+    q, v, a = robot.state(random_poses, pd, pdd, method=request.param)
     return random_poses, pd, pdd, q, v, a
 
 
@@ -184,11 +185,12 @@ def test_platform_velocity_and_acceleration(robot, states):
     assert worst_acc <= 1e-10
 
 
-def test_state_matches_finite_differences_of_configuration(robot, random_poses):
+@pytest.mark.parametrize("method", kinematics.METHODS)
+def test_state_matches_finite_differences_of_configuration(robot, random_poses, method):
     # v = dq/dt along p(t) = p + t ṗ (+ t²/2 p̈): consistent with the closed-form configurations
     poses = random_poses[:50]
     pd, pdd = random_rates(len(poses), seed=3)
-    q, v, a = robot.state(poses, pd, pdd)
+    q, v, a = robot.state(poses, pd, pdd, method=method)
     h = 1e-5
     qp = robot.configuration(poses + h * pd + 0.5 * h * h * pdd)
     qm = robot.configuration(poses - h * pd + 0.5 * h * h * pdd)

@@ -385,6 +385,13 @@ def test_bad_start_end_and_dwell():
         through(w, dwell=[0.1, 0.2])
 
 
+def test_a_robot_is_not_a_parameter_set(robot):
+    with pytest.raises(TypeError, match="params must be a PaminsaParameters, got Paminsa; pass robot.params"):
+        paper_like(robot)
+    with pytest.raises(TypeError, match="got dict$"):
+        through([[0.0, 0.0, 0.0, -0.3], [0.1, 0.0, 0.0, -0.3]], params={"k": 2})
+
+
 # ---------------------------------------------------------------------------- files
 WAYPOINTS = np.array(
     [
