@@ -28,10 +28,12 @@ def _rel(a, b):
     return np.max(np.abs(a - b).max(axis=0) / np.abs(b).max(axis=0))
 
 
-def test_pinocchio_equals_corrected_paper_model(robot, traj, traj_efforts):
+@pytest.mark.parametrize("method", ["closed_form", "constraints"])
+def test_pinocchio_equals_corrected_paper_model(robot, traj, method):
     assert len(traj) >= 200
     ref = PaperModel(robot.params).inverse_dynamics(traj.pose, traj.pose_dot, traj.pose_ddot)
-    assert _rel(traj_efforts, ref) < 1e-8
+    tau = robot.inverse_dynamics(traj.pose, traj.pose_dot, traj.pose_ddot, method=method)
+    assert _rel(tau, ref) < 1e-8
     printed = PaperModel(robot.params, corrected=False).inverse_dynamics(traj.pose, traj.pose_dot, traj.pose_ddot)
     assert _rel(printed, ref) > 1e-3  # the typos matter
 

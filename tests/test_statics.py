@@ -28,9 +28,10 @@ def test_single_and_batch_shapes(robot, random_poses):
     assert np.array_equal(robot.static_torques(random_poses[2]), batch[2])
 
 
-def test_pinocchio_equals_paper_model(robot, random_poses):
+@pytest.mark.parametrize("method", ["closed_form", "constraints"])
+def test_pinocchio_equals_paper_model(robot, random_poses, method):
     """≥ 500 random poses: the Pinocchio path equals the paper's static model to 1e-9 relative."""
-    tau = robot.static_torques(random_poses)
+    tau = robot.static_torques(random_poses, method=method)
     ref = PaperModel(robot.params).static_torques(random_poses)
     scale = np.abs(ref).max(axis=0)
     assert len(random_poses) >= 500
