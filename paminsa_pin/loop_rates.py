@@ -27,6 +27,9 @@ from .geometry import GAMMA, LegGeometry, actuation_jacobian, leg_geometry, p5_r
 
 #: the closed-form sources every tree joint is a linear combination of, per leg then shared
 SOURCES = tuple(f"{name}{k}" for k in range(3) for name in ("beta", "X4", "phi", "psi")) + ("theta", "Z")
+#: per leg, each tree joint's value as a combination of the leg's sources
+_LEG_JOINTS = {"joint10": {"beta": 1}, "joint2": {"beta": 1}, "joint8p": {"X4": 1}, "joint8_B8": {"phi": 1},
+               "joint8_B7": {"psi": 1}, "joint9": {"psi": 1, "phi": -1}, "joint7": {"phi": 1, "psi": -1}}
 
 
 def source_map(robot) -> np.ndarray:
@@ -40,12 +43,9 @@ def source_map(robot) -> np.ndarray:
     col = {name: i for i, name in enumerate(SOURCES)}
     vi = robot.v_index
     for k in range(3):
-        leg = f"leg{k + 1}_"
-        rows = {"joint10": {"beta": 1}, "joint2": {"beta": 1}, "joint8p": {"X4": 1}, "joint8_B8": {"phi": 1},
-                "joint8_B7": {"psi": 1}, "joint9": {"psi": 1, "phi": -1}, "joint7": {"phi": 1, "psi": -1}}
-        for joint, combo in rows.items():
+        for joint, combo in _LEG_JOINTS.items():
             for name, c in combo.items():
-                C[vi[leg + joint], col[f"{name}{k}"]] = c
+                C[vi[f"leg{k + 1}_{joint}"], col[f"{name}{k}"]] = c
     C[vi["leg1_joint5"], col["psi0"]] = -1
     C[vi["leg1_joint6"], col["theta"]], C[vi["leg1_joint6"], col["beta0"]] = 1, -1
     C[vi["joint1"], col["Z"]] = 1
