@@ -23,10 +23,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .geometry import GAMMA, LegGeometry, actuation_jacobian, leg_geometry, p5_rates, polar_rates
+from .geometry import GAMMA, LegGeometry, leg_geometry, p5_rates, polar_rates
 
 #: the closed-form sources every tree joint is a linear combination of, per leg then shared
 SOURCES = tuple(f"{name}{k}" for k in range(3) for name in ("beta", "X4", "phi", "psi")) + ("theta", "Z")
+#: the sources that are the actuated coordinates (θ1, θ2, θ3, Z), up to constants
+_ACTUATED = [SOURCES.index(name) for name in ("beta0", "beta1", "beta2", "Z")]
+_DZ = np.array([0.0, 0.0, 0.0, 1.0])  # ∂z/∂p
+
 #: per leg, each tree joint's value as a combination of the leg's sources
 _LEG_JOINTS = {"joint10": {"beta": 1}, "joint2": {"beta": 1}, "joint8p": {"X4": 1}, "joint8_B8": {"phi": 1},
                "joint8_B7": {"psi": 1}, "joint9": {"psi": 1, "phi": -1}, "joint7": {"phi": 1, "psi": -1}}
@@ -63,7 +67,7 @@ class LoopRates:
     v, a : numpy.ndarray, shape (N, nv)
         Tree velocity K ṗ and acceleration K p̈ + K̇ ṗ (rad/s, m/s; rad/s², m/s²).
     J_a : numpy.ndarray, shape (N, 4, 4)
-        ∂q_a/∂p (``geometry.actuation_jacobian``).
+        ∂q_a/∂p (the rows of ``grad`` of β_k and Z; equal to ``geometry.actuation_jacobian``).
     C : numpy.ndarray, shape (nv, 14)
         The robot's :func:`source_map`.
     """
@@ -113,15 +117,13 @@ def loop_rates(robot, poses: np.ndarray, pose_dot: np.ndarray, pose_ddot: np.nda
     r2 = (d**2).sum(-1)[..., None]
     grad_X1 = (d[..., 0, None] * D[..., 0, :] + d[..., 1, None] * D[..., 1, :]) / np.sqrt(r2)
     grad_beta = (d[..., 0, None] * D[..., 1, :] - d[..., 1, None] * D[..., 0, :]) / r2
-    cu = p.k / (p.k - 1)  # u = X1 − X4 = cu X1
-    grad_w = np.zeros((n, 3, 4))
-    grad_w[..., 3] = 1.0
+    cu = p.k / (p.k - 1)  # u = X1 − X4 = cu X1; ∂w/∂p = ∂z5/∂p = _DZ
     # the pantograph's arms: G⁻¹ = [[l4 cψ, l4 sψ], [−l8 cφ, −l8 sφ]] / (l8 l4 sin(ψ − φ))
     cphi, sphi, cpsi, spsi = np.cos(g.phi), np.sin(g.phi), np.cos(g.psi), np.sin(g.psi)
     l8, l4 = p.l_B8, p.l_B4
     sd = np.sin(g.psi - g.phi)
-    grad_phi = (cpsi[..., None] * cu * grad_X1 + spsi[..., None] * grad_w) / (l8 * sd)[..., None]
-    grad_psi = -(cphi[..., None] * cu * grad_X1 + sphi[..., None] * grad_w) / (l4 * sd)[..., None]
+    grad_phi = (cpsi[..., None] * cu * grad_X1 + spsi[..., None] * _DZ) / (l8 * sd)[..., None]
+    grad_psi = -(cphi[..., None] * cu * grad_X1 + sphi[..., None] * _DZ) / (l4 * sd)[..., None]
     phi_dot = (grad_phi * pose_dot[:, None, :]).sum(-1)
     psi_dot = (grad_psi * pose_dot[:, None, :]).sum(-1)
     ru = cu * X1_ddot + l8 * cphi * phi_dot**2 + l4 * cpsi * psi_dot**2
@@ -139,4 +141,5 @@ def loop_rates(robot, poses: np.ndarray, pose_dot: np.ndarray, pose_ddot: np.nda
     acc[:, 12], acc[:, 13] = pose_ddot[:, 2], pose_ddot[:, 3] / p.k
     C = robot._source_map
     v = np.einsum("is,ns->ni", C, (grad * pose_dot[:, None, :]).sum(-1))
-    return LoopRates(grad, v, np.einsum("is,ns->ni", C, acc), actuation_jacobian(p, poses), C)
+    J_a = grad[:, _ACTUATED]  # θ_k = β_k − β_off,k and Z: geometry.actuation_jacobian, already at hand
+    return LoopRates(grad, v, np.einsum("is,ns->ni", C, acc), J_a, C)

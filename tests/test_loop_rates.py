@@ -49,6 +49,7 @@ def test_E_spans_the_closures_null_space(robot, random_poses):
     """E = K J_a⁻¹: identity on the actuated joints and J E = 0 on all 33 closure rows."""
     p = random_poses[:100]
     rates = loop_rates(robot, p, np.zeros_like(p), np.zeros_like(p))
+    assert np.abs(rates.J_a - geometry.actuation_jacobian(robot.params, p)).max() <= 1e-13
     E = np.linalg.solve(np.swapaxes(rates.J_a, 1, 2), np.swapaxes(rates.K, 1, 2)).swapaxes(1, 2)
     assert np.abs(E[:, robot.actuated_v] - np.eye(4)).max() <= 1e-12
     q = robot.configuration(p)
