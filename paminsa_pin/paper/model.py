@@ -118,14 +118,12 @@ class PaperModel:
                 o[:, sl] = r
         return out
 
-    def _states(self, pose, pose_dot, pose_ddot, need_ddot: bool):
+    def _states(self, pose, pose_dot, pose_ddot):
         poses, single = as_batch(pose, "pose")
         n = poses.shape[0]
         pd = broadcast_rates(pose_dot, n, "pose_dot", single)
-        pdd = broadcast_rates(pose_ddot, n, "pose_ddot", single) if need_ddot else np.zeros((n, 4))
-        if single:  # error messages without a sample index
-            geometry.leg_geometry(self.params, poses, single=True)
-        qa, qad, qadd = geometry.actuation_rates(self.params, poses, pd, pdd)
+        pdd = broadcast_rates(pose_ddot, n, "pose_ddot", single)
+        qa, qad, qadd = geometry.actuation_rates(self.params, poses, pd, pdd, single=single)
         return poses, pd, pdd, qa, qad, qadd, single
 
     # ------------------------------------------------------------------ energies
@@ -147,7 +145,7 @@ class PaperModel:
         pose (m, m, rad, m) and pose_dot (m/s, m/s, rad/s, m/s), shape (4,) or (N, 4);
         returns () or (N,).
         """
-        poses, pd, _, qa, qad, _, single = self._states(pose, pose_dot, None, need_ddot=False)
+        poses, pd, _, qa, qad, _, single = self._states(pose, pose_dot, None)
         q, qd = self._rows(poses, qa), self._rows(pd, qad)
         T = self._legs(gen.leg_kinetic, (q, qd))[0].sum(axis=0)
         T = T + gen.platform_energy(q[:4], qd[:4], self._plat)[0][0]
@@ -176,7 +174,7 @@ class PaperModel:
     # ------------------------------------------------------------------ dynamics
     def _lagrange(self, pose, pose_dot, pose_ddot):
         """E (8, N), A (4, 8, N), λ (N, 4), Q (N, 4) of eqs. (15)-(21), plus the states."""
-        poses, pd, pdd, qa, qad, qadd, single = self._states(pose, pose_dot, pose_ddot, need_ddot=True)
+        poses, pd, pdd, qa, qad, qadd, single = self._states(pose, pose_dot, pose_ddot)
         n = poses.shape[0]
         q, qd, qdd = self._rows(poses, qa), self._rows(pd, qad), self._rows(pdd, qadd)
         out = self._legs(gen.leg_lagrange, (q, qd, qdd))
