@@ -82,14 +82,22 @@ def point9(params: PaminsaParameters, X1, X4, z5):
     return r9, h9, rho
 
 
+_RHO_MARGIN = 1e-9  # relative: keeps t = sqrt(l_B8² − a²) away from the flat (singular) pantograph
+
+
+def assembles(params: PaminsaParameters, rho: np.ndarray) -> np.ndarray:
+    """Where a pantograph with |P8P5| = rho (m) assembles: strictly inside ``params.rho_range``."""
+    lo, hi = params.rho_range
+    return (rho > lo * (1 + _RHO_MARGIN)) & (rho < hi * (1 - _RHO_MARGIN))
+
+
 def _check_workspace(params: PaminsaParameters, rho: np.ndarray, single: bool) -> None:
     lo, hi = params.rho_range
-    # a relative margin keeps t = sqrt(l_B8² − a²) away from the flat (singular) pantograph
-    bad = (rho < lo * (1 + 1e-9)) | (rho > hi * (1 - 1e-9))
+    bad = ~assembles(params, rho)
     if bad.any():
         i, leg = np.argwhere(bad)[0]
         r = rho[i, leg]
-        how = f"over-stretched by {r - hi:.6g} m" if r >= hi * (1 - 1e-9) else f"folded by {lo - r:.6g} m"
+        how = f"over-stretched by {r - hi:.6g} m" if r >= hi * (1 - _RHO_MARGIN) else f"folded by {lo - r:.6g} m"
         where = "" if single else f" (sample {i})"
         raise WorkspaceError(
             f"pose outside the workspace{where}: leg {leg + 1} cannot assemble, "
@@ -288,11 +296,13 @@ def actuation_rates(
     return q_a, q_a_dot, q_a_ddot
 
 
-def regular_mask(params: PaminsaParameters, poses: np.ndarray, max_condition: float) -> np.ndarray:
+def regular_mask(params: PaminsaParameters, poses: np.ndarray, max_condition: float,
+                 J_a: np.ndarray | None = None) -> np.ndarray:
     """Which poses (N, 4) are assemblable and regular, without raising: bool (N,).
 
-    A pose is kept where every pantograph assembles (|P8P5| strictly inside ``params.rho_range``),
-    every P5 is off its actuator axis, and cond(∂(θ1,θ2,θ3)/∂(x,y,θ)) ≤ ``max_condition``.
+    A pose is kept where every pantograph assembles (:func:`assembles`), every P5 is off its
+    actuator axis, and cond(∂(θ1,θ2,θ3)/∂(x,y,θ)) ≤ ``max_condition``. ``J_a`` is the poses'
+    :func:`actuation_jacobian` if already computed.
     """
     e = axis_points(params)
     p5 = platform_points(params, poses)
@@ -300,9 +310,8 @@ def regular_mask(params: PaminsaParameters, poses: np.ndarray, max_condition: fl
     X1 = np.hypot(d[..., 0], d[..., 1])
     X4 = -X1 / (params.k - 1)
     rho = np.hypot(X1 - X4, p5[..., 2])
-    lo, hi = params.rho_range
-    ok = ((X1 >= MIN_AXIS_DISTANCE) & (rho > lo * (1 + 1e-9)) & (rho < hi * (1 - 1e-9))).all(axis=1)
-    return ok & (actuation_condition(params, poses) <= max_condition)
+    ok = ((X1 >= MIN_AXIS_DISTANCE) & assembles(params, rho)).all(axis=1)
+    return ok & (actuation_condition(params, poses, J_a) <= max_condition)
 
 
 def actuation_condition(params: PaminsaParameters, poses: np.ndarray, J_a: np.ndarray | None = None) -> np.ndarray:

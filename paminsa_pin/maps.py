@@ -98,10 +98,12 @@ def static_torque_map(
     y = np.linspace(*y_range, int(ny))
     X, Y = np.meshgrid(x, y)
     poses = np.column_stack([X.ravel(), Y.ravel(), np.full(X.size, theta), np.full(X.size, z)])
-    valid = regular_mask(robot.params, poses, robot.max_condition)
+    with np.errstate(divide="ignore", invalid="ignore"):  # inf/NaN where a P5 is on its axis
+        Ja = actuation_jacobian(robot.params, poses)
+    valid = regular_mask(robot.params, poses, robot.max_condition, Ja)
     # a type-II singularity changes the sign of det ∂(θ1,θ2,θ3)/∂(x,y,θ): keep the centre's side
     det = np.zeros(poses.shape[0])
-    det[valid] = np.linalg.det(actuation_jacobian(robot.params, poses[valid])[:, :3, :3])
+    det[valid] = np.linalg.det(Ja[valid, :3, :3])
     valid = _connected_to_centre(valid & (np.sign(det) == np.sign(det[_centre(X, Y, valid)])), X, Y)
     tau = np.zeros((poses.shape[0], 4))
     idx = np.flatnonzero(valid)
