@@ -23,7 +23,7 @@ curves = {
     "paper, as printed": PaperModel(robot.params, corrected=False).inverse_dynamics(*args),
 }
 q0, v0, _ = robot.state(traj.pose[0])
-sim = pp.simulate(robot, lambda t, s: robot.inverse_dynamics(*traj.at(t)), (q0, v0), 2.0, 1e-3)
+sim = pp.simulate(robot, pp.simulation.trajectory_efforts(robot, traj, 2.0, 1e-3), (q0, v0), 2.0, 1e-3)
 error = sim.q_a - robot.inverse_geometry(traj.at(sim.t)[0])
 path = efforts_figure(traj.t, curves, error=error, error_t=sim.t, path=out / "fig6_7_dynamics.png",
                       title="Efforts along the paper-like trajectory; replay error below")

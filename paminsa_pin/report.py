@@ -110,10 +110,7 @@ def run_report(params: PaminsaParameters | None = None, out: str | Path = "repor
 
     bar.set_postfix_str("replay")
     q0, v0, _ = robot.state(traj.pose[0])
-    def efforts(t, state):
-        p, pd, pdd = traj.at(t)
-        return robot.inverse_dynamics(p, pd, pdd)
-
+    efforts = simulation.trajectory_efforts(robot, traj, 2.0, 1e-3)  # exact, at every RK4 stage
     sim = simulation.simulate(robot, efforts, (q0, v0), 2.0, 1e-3)
     ref = robot.inverse_geometry(traj.at(sim.t)[0])
     err = sim.q_a - ref

@@ -113,6 +113,30 @@ def sampled_efforts(times, values) -> Callable[[float, object], np.ndarray]:
     return efforts
 
 
+def trajectory_efforts(robot: Paminsa, trajectory, duration: float, dt: float) -> Callable[[float, object], np.ndarray]:
+    """The exact inverse-dynamics efforts of ``trajectory`` at every RK4 stage time of
+    ``simulate(..., duration, dt)``, computed in one batch: ``f(t, state) -> (4,)`` (N·m, N).
+
+    Equal, bit for bit, to calling ``robot.inverse_dynamics(*trajectory.at(t))`` at each stage
+    (the stage times are formed as :func:`simulate` forms them); a time off that grid is
+    computed on demand.
+    """
+    steps = int(round(duration / dt))
+    times = {}
+    for n in range(steps + 1):  # the expressions of simulate's loop
+        t = n * dt
+        for s in (t, t + dt / 2, t + dt) if n < steps else (t,):
+            times.setdefault(s, len(times))
+    grid = np.fromiter(times, float, len(times))
+    tau = robot.inverse_dynamics(*trajectory.at(grid))
+
+    def efforts(t, state=None):
+        i = times.get(t)
+        return tau[i].copy() if i is not None else robot.inverse_dynamics(*trajectory.at(t))
+
+    return efforts
+
+
 def simulate(
     robot: Paminsa,
     efforts,

@@ -130,6 +130,20 @@ def test_open_loop_replay_with_exact_efforts(robot, traj):
     assert np.abs(res.energy_error).max() <= 1e-6 * np.abs(res.energy - res.energy[0]).max()
 
 
+def test_trajectory_efforts_are_the_stage_by_stage_efforts(robot, traj, monkeypatch):
+    """The batched efforts give the very same replay, and every stage time is on their grid."""
+    q0, v0, _ = robot.state(traj.pose[0])
+    ref = pp.simulate(robot, lambda t, s: robot.inverse_dynamics(*traj.at(t)), (q0, v0), 0.2, 1e-3)
+    efforts = simulation.trajectory_efforts(robot, traj, 0.2, 1e-3)
+    off_grid = []
+    monkeypatch.setattr(robot, "inverse_dynamics", lambda *a, **k: off_grid.append(a))
+    res = pp.simulate(robot, efforts, (q0, v0), 0.2, 1e-3)
+    assert off_grid == []
+    assert np.array_equal(res.q, ref.q) and np.array_equal(res.tau, ref.tau)
+    monkeypatch.undo()
+    assert np.array_equal(efforts(0.0123, None), robot.inverse_dynamics(*traj.at(0.0123)))  # off the grid
+
+
 def test_tracking_mode_with_sampled_efforts(robot, traj):
     ts = np.arange(0.0, 2.0 + 1e-9, 0.02)  # 50 Hz
     p, pd, pdd = traj.at(ts)
