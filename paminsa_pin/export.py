@@ -90,7 +90,6 @@ class _Joint:
     kind: str  # "hinge" | "slide"
     axis: np.ndarray  # in the MuJoCo body frame
     pos: np.ndarray  # in the MuJoCo body frame
-    pin_id: int
 
 
 @dataclass
@@ -278,30 +277,28 @@ def _layout(robot: Paminsa, gauge: float) -> tuple[_Body, dict, dict]:
         placement = pin.SE3.Identity()
         for i in g:
             placement = placement * model.jointPlacements[i]
-        # frame of joint g[k] in the body frame (at q = 0)
-        joints = []
-        for k, i in enumerate(g):
+        # the body frame in the frame of joint g[k] (at q = 0): the placements after it
+        afters = []
+        for k in range(len(g)):
             after = pin.SE3.Identity()
             for i2 in g[k + 1 :]:
                 after = after * model.jointPlacements[i2]
+            afters.append(after)
+        joints = []
+        for i, after in zip(g, afters):
             F = after.inverse()
             kind, ax = _joint_axis(model, i)
-            joints.append(_Joint(model.names[i], kind, F.rotation @ ax, F.translation, i))
-        for i in g[:-1]:
+            joints.append(_Joint(model.names[i], kind, F.rotation @ ax, F.translation))
+        for i in g[:-1]:  # massless by construction (group_from)
             if frames_of[i]:
                 raise ValueError(
                     f"frames {[n for n, _ in frames_of[i]]} hang from the massless body of "
                     f"{model.names[i]!r}, "
                     "which is merged into its child: cannot export them"
                 )
-            if model.inertias[i].mass != 0.0:
-                raise AssertionError("only massless bodies are merged")
         body = _Body(_body_frame_name(model, last), g, placement, joints, model.inertias[last].copy())
-        body.sites = [(n, M) for n, M in frames_of[last]]
-        for k, i in enumerate(g):
-            after = pin.SE3.Identity()
-            for i2 in g[k + 1 :]:
-                after = after * model.jointPlacements[i2]
+        body.sites = list(frames_of[last])
+        for i, after in zip(g, afters):
             for geom in geoms_of[i]:
                 body.geoms.append(_geom_xml(geom, after.inverse() * geom.placement))
         if len(g) > 1:
