@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 import pinocchio as pin
+import scipy.linalg
 
 from .model import Paminsa, Workspace
 
@@ -68,6 +69,17 @@ def closure_jacobian(robot: Paminsa, q: np.ndarray, ws: Workspace | None = None)
 def drift(robot: Paminsa, q: np.ndarray, v: np.ndarray, ws: Workspace | None = None) -> np.ndarray:
     """Closure drift γ(q, v) (33,), m/s²: the relative acceleration at zero tree acceleration."""
     return stacked(compute(robot, q, v, None, ws), "constraint_acceleration_error")
+
+
+def split_efforts(J: np.ndarray, b: np.ndarray, actuated, passive) -> tuple[np.ndarray, np.ndarray]:
+    """Sᵀ τ_a + Jᵀ f = b over all (redundant) closure rows, by least squares.
+
+    ``J`` (rows, nv) closure Jacobian, ``b`` (nv,) tree efforts (N·m, N), ``actuated`` and
+    ``passive`` velocity indices. Returns ``(τ_a, f)``: f the minimum-norm least-squares solution
+    of J_pᵀ f = b_p (N per row), τ_a = b_a − J_aᵀ f.
+    """
+    f = scipy.linalg.lstsq(J[:, passive].T, b[passive], lapack_driver="gelsd")[0]
+    return b[actuated] - J[:, actuated].T @ f, f
 
 
 def mobility(robot: Paminsa, q: np.ndarray, ws: Workspace | None = None) -> int:

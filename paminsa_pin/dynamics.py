@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import numpy as np
 import pinocchio as pin
-import scipy.linalg
 from scipy.linalg.lapack import dgetrs as _getrs
 
 from . import closures
@@ -78,11 +77,10 @@ def inverse_dynamics(robot: Paminsa, pose, pose_dot=None, pose_ddot=None, *, ret
 
 def _closure_forces(robot: Paminsa, q: np.ndarray, b: np.ndarray, ws) -> np.ndarray:
     """Minimum-norm closure forces (N, 11, 3) balancing the passive efforts b_p: J_pᵀ f = b_p."""
-    pas = robot.passive_v
     forces = np.empty((q.shape[0], len(robot.constraint_models), 3))
     for i in range(q.shape[0]):
         J = closures.closure_jacobian(robot, q[i], ws)
-        forces[i] = scipy.linalg.lstsq(J[:, pas].T, b[i, pas])[0].reshape(-1, 3)
+        forces[i] = closures.split_efforts(J, b[i], robot.actuated_v, robot.passive_v)[1].reshape(-1, 3)
     return forces
 
 
@@ -103,6 +101,10 @@ def reduced_mass_matrix(robot: Paminsa, q: np.ndarray, ws=None) -> np.ndarray:
     """M_a = Eᵀ M(q) E (4, 4): the inertia the actuators see (kg·m² for M1–M3, kg for M4)."""
     ws = ws or robot._ws
     E = actuation_map(robot, q, ws)
-    M = pin.crba(robot.model, ws.data, q)
-    M = np.triu(M) + np.triu(M, 1).T  # crba fills the upper triangle
-    return E.T @ M @ E
+    return E.T @ mass_matrix(robot.model, ws.data, q) @ E
+
+
+def mass_matrix(model: pin.Model, data: pin.Data, q: np.ndarray) -> np.ndarray:
+    """The joint-space mass matrix M(q) (nv, nv), both triangles (``pin.crba`` fills the upper one)."""
+    M = pin.crba(model, data, q)
+    return np.triu(M) + np.triu(M, 1).T

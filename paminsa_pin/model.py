@@ -86,7 +86,7 @@ class Paminsa:
         self.q_index = {m.names[j]: m.idx_qs[j] for j in range(1, m.njoints)}
         self.v_index = {m.names[j]: m.idx_vs[j] for j in range(1, m.njoints)}
         self.actuated_v = np.array([self.v_index[name] for name in motors])
-        self.passive_v = np.array([i for i in range(m.nv) if i not in set(self.actuated_v)])
+        self.passive_v = np.setdiff1d(np.arange(m.nv), self.actuated_v)
         self.platform_frame = m.getFrameId("platform")
         self._ws = self.workspace()
         self._row_sets = self._independent_row_sets()

@@ -27,11 +27,11 @@ from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
-import scipy.linalg
 
+from .closures import split_efforts
+from .dynamics import inverse_dynamics, mass_matrix, reduced_mass_matrix
 from .export import DEFAULT_SOLIMP, DEFAULT_TIMESTEP, build_mjcf, default_solref
 from .geometry import actuation_rates, wrap
-from .dynamics import inverse_dynamics, reduced_mass_matrix
 from .model import Paminsa
 from .trajectory import Trajectory, paper_like
 
@@ -78,6 +78,8 @@ class MujocoMachine:
     actuated_dof : numpy.ndarray of int, shape (4,)
         MuJoCo dofs of the actuators M1, M2, M3, M4 (in actuator order).
     passive_dof : numpy.ndarray of int, shape (20,)
+    actuated_qpos : numpy.ndarray of int, shape (4,)
+        MuJoCo qpos addresses of the actuators' joints (θ1, θ2, θ3, Z).
     """
 
     model: object
@@ -87,6 +89,7 @@ class MujocoMachine:
     dof_index: np.ndarray
     actuated_dof: np.ndarray
     passive_dof: np.ndarray
+    actuated_qpos: np.ndarray
 
     def set_state(self, q, v=None, a=None) -> None:
         """Write Pinocchio-ordered q, v, a into ``data.qpos``, ``qvel``, ``qacc``."""
@@ -94,15 +97,6 @@ class MujocoMachine:
         d.qpos[self.qpos_index] = q
         d.qvel[self.dof_index] = 0.0 if v is None else v
         d.qacc[self.dof_index] = 0.0 if a is None else a
-
-    def q_a(self) -> np.ndarray:
-        """Actuated coordinates (θ1, θ2, θ3, Z) of the current MuJoCo state."""
-        m = self.model
-        return np.array([self.data.qpos[m.jnt_qposadr[m.actuator_trnid[i, 0]]] for i in range(m.nu)])
-
-    def q_a_dot(self) -> np.ndarray:
-        """Actuated rates of the current MuJoCo state."""
-        return self.data.qvel[self.actuated_dof].copy()
 
     def constraint_jacobian(self) -> np.ndarray:
         """MuJoCo's equality-constraint Jacobian (nefc, nv) at ``data.qpos``, from ``mj_fwdPosition``
@@ -165,8 +159,9 @@ def load_mujoco(robot: Paminsa, mjcf: str | None = None, **export_kwargs) -> Muj
     expected = dof_index[robot.actuated_v]
     if m.nu != 4 or not np.array_equal(act, expected):
         raise ValueError("the MJCF actuators are not M1, M2, M3, M4 on the motor joints, in that order")
-    pas = np.array([i for i in range(m.nv) if i not in set(act)])
-    return MujocoMachine(m, d, xml, qpos_index, dof_index, act, pas)
+    pas = np.setdiff1d(np.arange(m.nv), act)
+    actuated_qpos = m.jnt_qposadr[m.actuator_trnid[:, 0]]
+    return MujocoMachine(m, d, xml, qpos_index, dof_index, act, pas, actuated_qpos)
 
 
 def subsample(n_total: int, n: int | None) -> np.ndarray:
@@ -214,8 +209,7 @@ def mujoco_inverse_dynamics(robot: Paminsa, traj: Trajectory, *, samples=None,
         J = mj.constraint_jacobian()
         viol = float(np.max(np.abs(mj.data.efc_pos[: mj.data.nefc])))
         b = mj.inverse_dynamics_open_tree()
-        lam = scipy.linalg.lstsq(J[:, pas].T, b[pas], lapack_driver="gelsd")[0]
-        tau[i] = b[act] - J[:, act].T @ lam
+        tau[i], lam = split_efforts(J, b, act, pas)
         res[i] = np.max(np.abs(J[:, pas].T @ lam - b[pas])), viol
     return (tau, res) if return_residual else tau
 
@@ -388,22 +382,21 @@ def _replay(robot, traj, mj, duration, timestep, feedback, bandwidth, damping_ra
     pose, pd_, pdd = traj.at(t)
     qa_ref, qad_ref, _ = actuation_rates(robot.params, pose, pd_, pdd)
 
+    q0, v0, _ = robot.state(*traj.at(0.0))
     if feedback == "pd":
-        Mr = reduced_mass_matrix(robot, robot.configuration(traj.at(0.0)[0]))
+        Mr = reduced_mass_matrix(robot, q0)
         Kp, Kd = bandwidth**2 * Mr, 2.0 * damping_ratio * bandwidth * Mr
     else:
         Kp = Kd = np.zeros((4, 4))
 
     mujoco.mj_resetData(m, d)
-    q0, v0, _ = robot.state(*traj.at(0.0))
     mj.set_state(q0, v0)
     d.time = 0.0
     mujoco.mj_forward(m, d)
     qa = np.empty((n + 1, 4))
     ctrl = np.zeros((n + 1, 4))
     viol = 0.0
-    qadr = np.array([m.jnt_qposadr[m.actuator_trnid[i, 0]] for i in range(m.nu)])
-    act = mj.actuated_dof
+    qadr, act = mj.actuated_qpos, mj.actuated_dof
     for k in range(n):
         qk = d.qpos[qadr]
         qa[k] = qk
@@ -538,32 +531,27 @@ def pinocchio_from_mjcf(mjcf, robot: Paminsa | None = None, traj: Trajectory | N
     cds = [cm.createData() for cm in cms]
     merr = mscale = resid = 0.0
     for qi in qs:
-        Mu = pin.crba(robot.model, pdata, qi)
-        Mu = np.triu(Mu) + np.triu(Mu, 1).T
+        Mu = mass_matrix(robot.model, pdata, qi)
         qm = np.empty(mm.nq)
         qm[q_index] = qi
-        Mm = pin.crba(mm, mdata, qm)
-        Mm = np.triu(Mm) + np.triu(Mm, 1).T
+        Mm = mass_matrix(mm, mdata, qm)
         Mm_u = Mm[np.ix_(v_index, v_index)]
         merr = max(merr, float(np.abs(Mm_u - Mu).max()))
         mscale = max(mscale, float(np.abs(Mu).max()))
 
     # efforts with the MJCF model's own constraint models
     act = v_index[robot.actuated_v]
-    pas = np.array([i for i in range(mm.nv) if i not in set(act)])
+    pas = np.setdiff1d(np.arange(mm.nv), act)
     tau = np.empty((idx.size, 4))
     for i in range(idx.size):
         qm, vm, am = np.empty(mm.nq), np.empty(mm.nv), np.empty(mm.nv)
         qm[q_index], vm[v_index], am[v_index] = q[i], v[i], a[i]
-        pin.computeJointJacobians(mm, mdata, qm)
-        pin.forwardKinematics(mm, mdata, qm, vm, am)
+        pin.computeJointJacobians(mm, mdata, qm)  # what calc and the Jacobian read; rnea does the rest
         for cm, cd in zip(cms, cds):
             cm.calc(mm, mdata, cd)
         resid = max(resid, max(float(np.abs(cd.constraint_position_error).max()) for cd in cds))
         J = pin.getConstraintsJacobian(mm, mdata, cms, cds)
-        b = pin.rnea(mm, mdata, qm, vm, am)
-        lam = scipy.linalg.lstsq(J[:, pas].T, b[pas], lapack_driver="gelsd")[0]
-        tau[i] = b[act] - J[:, act].T @ lam
+        tau[i] = split_efforts(J, pin.rnea(mm, mdata, qm, vm, am), act, pas)[0]
     ours = inverse_dynamics(robot, P, Pd, Pdd)
     rel = np.abs(tau - ours).max(axis=0) / np.abs(ours).max(axis=0)
     return PinocchioMjcfComparison(mm, cms, q_index, v_index, merr, mscale, resid, rel, qs.shape[0],

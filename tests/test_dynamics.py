@@ -10,7 +10,7 @@ from conftest import S, random_rates
 
 import paminsa_pin as pp
 from paminsa_pin import closures, simulation, trajectory
-from paminsa_pin.dynamics import reduced_mass_matrix
+from paminsa_pin.dynamics import mass_matrix, reduced_mass_matrix
 from paminsa_pin.paper import PaperModel
 
 
@@ -61,9 +61,7 @@ def test_power_balance(robot, traj):
     def energy(t):
         p, pd, pdd = traj.at(t)
         q, v, _ = robot.state(p, pd, pdd)
-        M = pin.crba(robot.model, data, q)
-        M = np.triu(M) + np.triu(M, 1).T
-        return 0.5 * v @ M @ v + pin.computePotentialEnergy(robot.model, data, q)
+        return 0.5 * v @ mass_matrix(robot.model, data, q) @ v + pin.computePotentialEnergy(robot.model, data, q)
 
     for t in times:
         p, pd, pdd = traj.at(t)

@@ -11,6 +11,7 @@ from conftest import H0, POSE_RATES, S
 
 from paminsa_pin import closures, geometry
 from paminsa_pin.description import MOTOR_JOINTS, link_inertials
+from paminsa_pin.dynamics import mass_matrix
 from paminsa_pin.model import NOMINAL_POSE, Paminsa, load
 
 LEGS = (1, 2, 3)
@@ -240,9 +241,7 @@ def test_centres_of_mass_in_the_world(robot, params, random_poses):
 # ---------------------------------------------------------------------- energies (spec §5)
 def _kinetic_energy(robot, pose, rates):
     q, v, _ = robot.state(pose, rates)
-    M = pin.crba(robot.model, robot.model.createData(), q)
-    M = np.triu(M) + np.triu(M, 1).T
-    return 0.5 * v @ M @ v
+    return 0.5 * v @ mass_matrix(robot.model, robot.model.createData(), q) @ v
 
 
 def test_kinetic_energy_references(robot):

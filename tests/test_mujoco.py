@@ -14,6 +14,7 @@ import pytest
 mujoco = pytest.importorskip("mujoco", reason="MuJoCo extra not installed: pip install paminsa-pin[mujoco]")
 
 from paminsa_pin import validate  # noqa: E402
+from paminsa_pin.dynamics import mass_matrix  # noqa: E402
 from paminsa_pin.export import build_mjcf, to_mjcf, write_mjcf  # noqa: E402
 from paminsa_pin.trajectory import paper_like  # noqa: E402
 
@@ -48,11 +49,6 @@ def replay(robot, traj, machine):
 @pytest.fixture(scope="module")
 def pin_comparison(robot, traj, export):
     return validate.pinocchio_from_mjcf(export.xml, robot, traj, samples=40, poses=regular_poses(n_draws=30))
-
-
-def full_mass_matrix(model, data, q):
-    M = pin.crba(model, data, q)
-    return np.triu(M) + np.triu(M, 1).T
 
 
 # ---------------------------------------------------------------------------- export
@@ -96,7 +92,7 @@ def test_mujoco_mass_matrix_and_kinematics_equal_pinocchio(robot, machine):
         mujoco.mj_forward(m, d)
         Mm = np.zeros((m.nv, m.nv))
         mujoco.mj_fullM(m, d, Mm)
-        np.testing.assert_allclose(P.T @ Mm @ P, full_mass_matrix(pm, pd, q), rtol=0, atol=1e-12)
+        np.testing.assert_allclose(P.T @ Mm @ P, mass_matrix(pm, pd, q), rtol=0, atol=1e-12)
         g = pin.computeGeneralizedGravity(pm, pd, q)
         np.testing.assert_allclose(P.T @ d.qfrc_bias, g, rtol=0, atol=1e-12)
         pin.framesForwardKinematics(pm, pd, q)
@@ -202,4 +198,4 @@ def test_counterweighted_machine_exports(robot):
         mujoco.mj_forward(m, d)
         Mm = np.zeros((m.nv, m.nv))
         mujoco.mj_fullM(m, d, Mm)
-        np.testing.assert_allclose(P.T @ Mm @ P, full_mass_matrix(pm, pd, q), rtol=0, atol=1e-12)
+        np.testing.assert_allclose(P.T @ Mm @ P, mass_matrix(pm, pd, q), rtol=0, atol=1e-12)
