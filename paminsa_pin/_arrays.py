@@ -30,6 +30,14 @@ def as_batch(value, name: str = "pose", width: int = 4) -> tuple[np.ndarray, boo
     return np.ascontiguousarray(arr), single
 
 
+def as_single(value, name: str = "pose") -> np.ndarray:
+    """One sample of shape (4,), checked like :func:`as_batch`; a batch is refused."""
+    arr, single = as_batch(value, name)
+    if not single:
+        raise ValueError(f"{name} must be one pose (x, y, θ, z) of shape (4,), got shape {arr.shape}")
+    return arr[0]
+
+
 def like_input(result: np.ndarray, single: bool) -> np.ndarray:
     """Undo :func:`as_batch`'s leading axis for a single sample."""
     return result[0] if single else result

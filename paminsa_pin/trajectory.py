@@ -41,7 +41,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ._arrays import as_batch
+from ._arrays import as_single
 from .exceptions import SingularityError, WorkspaceError
 from .geometry import actuation_rates, leg_geometry
 from .parameters import PaminsaParameters
@@ -69,6 +69,11 @@ DEFAULT_START = (-0.12, -0.10, -math.pi / 6, -0.65)
 DEFAULT_END = (0.12, 0.10, math.pi / 4, -0.20)
 
 
+def _s(tau):
+    """s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ as written (no clipping)."""
+    return tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2)
+
+
 def quintic(tau):
     """The quintic time law and its derivatives at τ (dimensionless, clipped to [0, 1]).
 
@@ -77,9 +82,7 @@ def quintic(tau):
     """
     tau = np.clip(np.asarray(tau, dtype=float), 0.0, 1.0)
     u = 1.0 - tau
-    s_lo = tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2)
-    s_hi = 1.0 - u**3 * (10.0 - 15.0 * u + 6.0 * u**2)
-    s = np.where(tau <= 0.5, s_lo, s_hi)
+    s = np.where(tau <= 0.5, _s(tau), 1.0 - _s(u))
     s1 = 30.0 * tau**2 * u**2
     s2 = 60.0 * tau * u * (u - tau)
     return s, s1, s2
@@ -259,7 +262,7 @@ def _evaluate(segments, rest_pose, t):
     late = tau > 0.5
     tau = np.where(late, 1.0 - u, tau)
     s, s1, s2 = quintic(tau)
-    one_minus_s = u**3 * (10.0 - 15.0 * u + 6.0 * u**2)  # 1 − s(τ) = s(1 − τ)
+    one_minus_s = _s(u)  # 1 − s(τ) = s(1 − τ)
     d = b[i] - a[i]
     # from the nearer end, so that both end poses are reached exactly
     pose = np.where(late[:, None], b[i] - d * one_minus_s[:, None], a[i] + d * s[:, None])
@@ -279,13 +282,6 @@ def _positive(name: str, value, unit: str) -> float:
     if not (math.isfinite(v) and v > 0.0):
         raise ValueError(f"{name} must be finite and > 0 {unit}, got {value!r}")
     return v
-
-
-def _as_pose(value, name: str) -> np.ndarray:
-    poses, single = as_batch(value, name)
-    if not single:
-        raise ValueError(f"{name} must be one pose (x, y, θ, z) of shape (4,), got shape {poses.shape}")
-    return poses[0]
 
 
 def _as_waypoints(waypoints) -> np.ndarray:
@@ -315,12 +311,9 @@ def _as_dwell(dwell, m: int) -> np.ndarray:
         d = np.asarray(dwell, dtype=float)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"dwell must be a number or a sequence of numbers (s), got {dwell!r}") from exc
-    if d.ndim == 0:
-        out = np.zeros(m)
-        out[1:-1] = d
-    elif d.shape == (m,):
+    if d.shape == (m,):
         out = d.copy()
-    elif d.shape == (m - 2,):
+    elif d.ndim == 0 or d.shape == (m - 2,):
         out = np.zeros(m)
         out[1:-1] = d
     else:
@@ -339,7 +332,9 @@ def _segment_duration(delta: np.ndarray, a_max: float) -> float:
     return math.sqrt(amount * S_DDOT_MAX / a_max)
 
 
-def _sample_times(duration: float, rate: float) -> np.ndarray:
+def sample_times(duration: float, rate: float) -> np.ndarray:
+    """Times 0, 1/rate, 2/rate, … up to and including ``duration`` (s), the last one snapped
+    to ``duration`` rather than leaving an interval shorter than 1e-6 of a period."""
     n = int(math.floor(duration * rate))
     t = np.arange(n + 1, dtype=float) / rate
     t = t[t <= duration]
@@ -426,7 +421,6 @@ def through(waypoints, params: PaminsaParameters | None = None, max_acceleration
     segments: list[Segment] = []
     times = np.zeros(w.shape[0])
     clock = float(dw[0])
-    times[0] = 0.0
     for j in range(1, w.shape[0]):
         delta = w[j] - w[j - 1]
         if np.any(delta != 0.0):
@@ -439,7 +433,7 @@ def through(waypoints, params: PaminsaParameters | None = None, max_acceleration
     if duration <= 0.0:
         raise ValueError("the waypoints are all the same pose and no dwell is given: nothing to sample")
 
-    t = _sample_times(duration, rate)
+    t = sample_times(duration, rate)
     pose, pose_dot, pose_ddot = _evaluate(segments, w[0], t)
     q_a, q_a_dot, q_a_ddot = _check_and_rates(params, t, pose, pose_dot, pose_ddot, "sample")
     # the waypoints are exact rest points of the motion: check them too (they may fall between samples)
@@ -480,8 +474,8 @@ def paper_like(params: PaminsaParameters | None = None, start=None, end=None,
     -------
     Trajectory
     """
-    a = _as_pose(DEFAULT_START if start is None else start, "start")
-    b = _as_pose(DEFAULT_END if end is None else end, "end")
+    a = as_single(DEFAULT_START if start is None else start, "start")
+    b = as_single(DEFAULT_END if end is None else end, "end")
     if np.array_equal(a, b):
         raise ValueError(f"start and end are the same pose {a.tolist()}: no motion")
     return through(np.stack([a, b]), params=params, max_acceleration=max_acceleration, rate=rate)

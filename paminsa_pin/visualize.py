@@ -60,8 +60,9 @@ import umsgpack
 import zmq
 from pinocchio.visualize import MeshcatVisualizer
 
-from ._arrays import as_batch
+from ._arrays import as_batch, as_single
 from .model import NOMINAL_POSE, Paminsa
+from .trajectory import sample_times
 
 __all__ = [
     "Viewer",
@@ -311,14 +312,12 @@ class Viewer:
         :class:`~paminsa_pin.exceptions.WorkspaceError` for an unreachable one.
         """
         self._check_open()
-        arr, single = as_batch(pose, "pose")
-        if not single:
-            raise ValueError(f"pose must have shape (4,), got {np.shape(pose)}")
-        q = np.asarray(self.robot.configuration(arr[0]))
+        pose = as_single(pose, "pose")
+        q = np.asarray(self.robot.configuration(pose))
         placements, _ = self._placements(q)
         for node, M in placements.items():
             self.vis[node].set_transform(self._homogeneous(node, M))
-        self.pose = arr[0].copy()
+        self.pose = pose.copy()
         return q
 
     # ------------------------------------------------------------------ animation
@@ -388,12 +387,7 @@ class Viewer:
         if fps == rate:
             times, frame_poses, frame_tau = t, poses, tau
         else:
-            times = np.arange(math.floor((t[-1] - t[0]) * fps) + 1) / fps + t[0]
-            times = times[times <= t[-1]]
-            if t[-1] - times[-1] <= 1e-6 / fps and times.size > 1:
-                times[-1] = t[-1]
-            elif times[-1] < t[-1]:
-                times = np.append(times, t[-1])
+            times = sample_times(t[-1] - t[0], fps) + t[0]
             frame_poses = np.stack([np.interp(times, t, poses[:, c]) for c in range(4)], axis=1)
             frame_tau = None if tau is None else np.stack([np.interp(times, t, tau[:, c]) for c in range(4)],
                                                            axis=1)
