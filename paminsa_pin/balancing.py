@@ -10,9 +10,8 @@ from __future__ import annotations
 
 from .exceptions import ParameterError
 from .paper.coefficients import balancing_mass, base_coefficients
+from .parameters import COUNTERWEIGHT_LOCATIONS as OPTIONS
 from .parameters import Counterweight, PaminsaParameters
-
-OPTIONS = ("joint7", "B3", "B8")
 
 
 def balance(params: PaminsaParameters, option: str = "joint7", d: float | None = None) -> PaminsaParameters:

@@ -22,7 +22,7 @@ from .export import to_mjcf
 from .geometry import regular_region_poses
 from .model import NOMINAL_POSE, Paminsa
 from .paper import PaperModel
-from .parameters import PaminsaParameters
+from .parameters import COUNTERWEIGHT_LOCATIONS, PaminsaParameters
 from .statics import Payload
 
 _UNITS = {
@@ -203,7 +203,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--payload-offset", type=float, nargs=3, default=(0.0, 0.0, 0.0), help="its offset, m")
     p.set_defaults(func=cmd_statics)
     p = sub.add_parser("balance", parents=[common], help="counterweights that cancel the M1-M3 static torques")
-    p.add_argument("--option", choices=("joint7", "B3", "B8"), default="joint7")
+    p.add_argument("--option", choices=COUNTERWEIGHT_LOCATIONS, default="joint7")
     p.add_argument("--d", type=float, default=None, help="distance beyond the joint, m (B3, B8)")
     p.add_argument("--out", help="write the balanced parameters as TOML")
     p.set_defaults(func=cmd_balance)
@@ -237,10 +237,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
-        for name in ("pose",):
-            if getattr(args, name, None):
-                setattr(args, name, [v.strip() for v in getattr(args, name)])
-        args.func(args)
+        args.func(args)  # values keep _protect_negative's leading space: parse_quantity allows it
     except UsageError as exc:
         print(f"paminsa: usage error: {exc}", file=sys.stderr)
         return 2

@@ -14,11 +14,13 @@ import math
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Literal, get_args
 
 from .exceptions import ParameterError
 
 CounterweightLocation = Literal["joint7", "B3", "B8"]
+#: where a counterweight can sit (and the balancing options of the paper's eqs. (7)–(8))
+COUNTERWEIGHT_LOCATIONS: tuple[str, ...] = get_args(CounterweightLocation)
 
 LENGTHS = ("R_b", "R_pl", "l_B1", "l_B2", "l_B3", "l_B4", "l_B5", "l_B10")
 MASSES = (
@@ -52,7 +54,7 @@ class Counterweight:
     d: float = 0.0
 
     def __post_init__(self) -> None:
-        if self.location not in ("joint7", "B3", "B8"):
+        if self.location not in COUNTERWEIGHT_LOCATIONS:
             raise ParameterError(
                 f"counterweight location must be 'joint7', 'B3' or 'B8', got {self.location!r}"
             )
