@@ -64,12 +64,12 @@ def run_report(params: PaminsaParameters | None = None, out: str | Path = "repor
 
     bar.set_postfix_str("balancing")
     check = regular_region_poses(params, 500, seed=1)
-    balanced_sets = {}
+    balanced = {}  # key -> the balanced machine
     for option, d in BALANCING_OPTIONS:
         bp = balance(params, option, d)
-        tau = Paminsa(bp).static_torques(check)
         key = option if d is None else f"{option}@{d:g}"
-        balanced_sets[key] = bp
+        balanced[key] = Paminsa(bp)
+        tau = balanced[key].static_torques(check)
         numbers.setdefault("balancing", {})[key] = {
             "option": option, "d_m": d, "mass_per_leg_kg": bp.counterweights[0].mass,
             "added_mass_kg": bp.counterweight_mass, "max_abs_tau_M1_M3_Nm": float(np.abs(tau[:, :3]).max()),
@@ -84,8 +84,8 @@ def run_report(params: PaminsaParameters | None = None, out: str | Path = "repor
 
     bar.set_postfix_str("maps")
     maps = {}
-    for label, p in (("unbalanced", params), ("balanced", balanced_sets["joint7"])):
-        maps[label] = static_torque_map(np.pi / 3, -0.3, resolution=map_resolution, robot=Paminsa(p), progress=False)
+    for label, machine in (("unbalanced", robot), ("balanced", balanced["joint7"])):
+        maps[label] = static_torque_map(np.pi / 3, -0.3, resolution=map_resolution, robot=machine, progress=False)
     vmax = float(np.percentile(np.abs(maps["unbalanced"].tau[..., :3].compressed()), 90))
     for label, tmap in maps.items():
         path = out / f"fig3_{label}.png"
