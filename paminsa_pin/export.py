@@ -53,6 +53,7 @@ from xml.sax.saxutils import quoteattr
 import numpy as np
 import pinocchio as pin
 
+from ._arrays import as_single
 from .model import NOMINAL_POSE, Paminsa
 from .parameters import PaminsaParameters
 
@@ -135,6 +136,18 @@ class MjcfModel:
 
 
 # ---------------------------------------------------------------------------- formatting
+def solver_parameters(timestep: float, solref, solimp) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """The equalities' (solref, solimp) as float tuples, checked; solref ``None`` means
+    :func:`default_solref` of ``timestep`` (s)."""
+    solref = default_solref(timestep) if solref is None else tuple(float(s) for s in solref)
+    if len(solref) != 2:
+        raise ValueError(f"solref must be (timeconst, dampratio) or (−stiffness, −damping), got {solref}")
+    solimp = tuple(float(s) for s in solimp)
+    if len(solimp) != 5:
+        raise ValueError(f"solimp must have 5 numbers (dmin, dmax, width, midpoint, power), got {solimp}")
+    return solref, solimp
+
+
 def _f(x: float) -> str:
     x = float(x)
     if x == 0.0:
@@ -402,18 +415,11 @@ def build_mjcf(
     robot = robot if robot is not None else Paminsa(params)
     if params is not None and robot.params != params:
         raise ValueError("robot and params describe different machines")
-    pose = np.asarray(NOMINAL_POSE if pose is None else pose, dtype=float)
-    if pose.shape != (4,):
-        raise ValueError(f"pose must be (x, y, θ, z), shape (4,), got {pose.shape}")
+    pose = NOMINAL_POSE if pose is None else as_single(pose, "pose")
     q0 = robot.configuration(pose)
     gvec = robot.model.gravity.linear if gravity is None else [0.0, 0.0, -float(gravity)]
     gvec = np.asarray(gvec, dtype=float)
-    solref = default_solref(timestep) if solref is None else tuple(float(s) for s in solref)
-    if len(solref) != 2:
-        raise ValueError(f"solref must be (timeconst, dampratio) or (−stiffness, −damping), got {solref}")
-    solimp = tuple(float(s) for s in solimp)
-    if len(solimp) != 5:
-        raise ValueError(f"solimp must have 5 numbers (dmin, dmax, width, midpoint, power), got {solimp}")
+    solref, solimp = solver_parameters(timestep, solref, solimp)
 
     root, merged, gauges = _layout(robot, gauge)
     lines: list[str] = []

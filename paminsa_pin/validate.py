@@ -30,7 +30,7 @@ import pinocchio as pin
 
 from .closures import split_efforts
 from .dynamics import inverse_dynamics, mass_matrix, reduced_mass_matrix
-from .export import DEFAULT_SOLIMP, DEFAULT_TIMESTEP, build_mjcf, default_solref
+from .export import DEFAULT_SOLIMP, DEFAULT_TIMESTEP, build_mjcf, solver_parameters
 from .geometry import actuation_rates, wrap
 from .model import Paminsa
 from .trajectory import Trajectory, paper_like
@@ -346,8 +346,7 @@ def mujoco_replay(robot: Paminsa, traj: Trajectory, duration: float = 2.0, *,
     t_start = time.perf_counter()
     mj = mj or load_mujoco(robot, timestep=timestep)
     m = mj.model
-    solref = default_solref(timestep) if solref is None else tuple(solref)
-    solimp = tuple(solimp)
+    solref, solimp = solver_parameters(timestep, solref, solimp)
     saved = (m.opt.timestep, m.opt.integrator, m.eq_solref.copy(), m.eq_solimp.copy(), m.eq_active0.copy())
     m.opt.timestep = timestep
     m.opt.integrator = int(mujoco.mjtIntegrator.mjINT_RK4)
