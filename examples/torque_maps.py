@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 import paminsa_pin as pp
-from paminsa_pin.plots import torque_map_figure
+from paminsa_pin.plots import default_vmax, torque_map_figure
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else Path(__file__).parent / "figures")
 params = pp.PaminsaParameters.paper()
@@ -18,7 +18,7 @@ maps = {
     "unbalanced": pp.static_torque_map(np.pi / 3, -0.3, resolution=200, params=params),
     "balanced": pp.static_torque_map(np.pi / 3, -0.3, resolution=200, params=balanced),
 }
-vmax = float(np.percentile(np.abs(maps["unbalanced"].tau[..., :3].compressed()), 90))
+vmax = default_vmax(maps["unbalanced"])
 for label, tmap in maps.items():
     path = torque_map_figure(tmap, f"Static input torques ({label}), θ = 60°, z = −0.3 m", vmax=vmax,
                              path=out / f"fig3_{label}.png")

@@ -15,16 +15,22 @@ from .maps import TorqueMap  # noqa: E402
 UNITS = ("N·m", "N·m", "N·m", "N")
 
 
+def default_vmax(tmap: TorqueMap) -> float:
+    """The default colour bound of :func:`torque_map_figure`, N·m: the 90th percentile of |τ1..3|
+    over the map's valid poses (1 if it has none), so that the growth near the workspace boundary
+    does not wash out the interior."""
+    values = np.abs(tmap.tau[..., :3].compressed())
+    return float(np.percentile(values, 90)) if values.size else 1.0
+
+
 def torque_map_figure(tmap: TorqueMap, title: str = "", vmax: float | None = None, path=None):
     """One panel per rotating actuator (M1–M3), one shared colour scale, workspace boundary drawn.
 
-    ``vmax`` (N·m) bounds the colour scale; by default the 90th percentile of |τ| over the map,
-    so that the growth near the workspace boundary does not wash out the interior.
+    ``vmax`` (N·m) bounds the colour scale (default: :func:`default_vmax`).
     """
     tau = tmap.tau[..., :3]
     if vmax is None:
-        values = np.abs(tau.compressed())
-        vmax = float(np.percentile(values, 90)) if values.size else 1.0
+        vmax = default_vmax(tmap)
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.8), constrained_layout=True)
     extent = (tmap.x[0], tmap.x[-1], tmap.y[0], tmap.y[-1])
     for j, ax in enumerate(axes):

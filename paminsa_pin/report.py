@@ -15,7 +15,7 @@ from .maps import static_torque_map
 from .model import NOMINAL_POSE, Paminsa
 from .paper import PaperModel
 from .parameters import PaminsaParameters
-from .plots import efforts_figure, torque_map_figure
+from .plots import default_vmax, efforts_figure, torque_map_figure
 from .validate import comparison_figure, run_validation
 from .visualize import Viewer
 
@@ -86,7 +86,7 @@ def run_report(params: PaminsaParameters | None = None, out: str | Path = "repor
     maps = {}
     for label, machine in (("unbalanced", robot), ("balanced", balanced["joint7"])):
         maps[label] = static_torque_map(np.pi / 3, -0.3, resolution=map_resolution, robot=machine, progress=False)
-    vmax = float(np.percentile(np.abs(maps["unbalanced"].tau[..., :3].compressed()), 90))
+    vmax = default_vmax(maps["unbalanced"])  # one colour scale for both maps
     for label, tmap in maps.items():
         path = out / f"fig3_{label}.png"
         torque_map_figure(tmap, f"Static input torques ({label}), θ = 60°, z = −0.3 m", vmax=vmax, path=path)
