@@ -19,6 +19,7 @@ error). MuJoCo is imported inside the functions only: ``import paminsa_pin`` nev
 
 from __future__ import annotations
 
+import contextlib
 import tempfile
 import time
 import xml.etree.ElementTree as ET
@@ -103,37 +104,37 @@ class MujocoMachine:
         with the equalities enabled (rows of the 11 connects: 33)."""
         mujoco = _mujoco()
         m, d = self.model, self.data
-        saved = m.opt.disableflags
-        m.opt.disableflags = saved & ~int(mujoco.mjtDisableBit.mjDSBL_EQUALITY)
-        try:
+        with self._equalities(True):
             mujoco.mj_fwdPosition(m, d)
-            n = d.nefc
-            if n == 0:
-                raise RuntimeError("MuJoCo produced no constraint rows: are the equalities active?")
-            types = np.asarray(d.efc_type[:n])
-            if np.any(types != int(mujoco.mjtConstraint.mjCNSTR_EQUALITY)):
-                raise RuntimeError("unexpected non-equality constraint rows (contacts or limits?)")
-            if mujoco.mj_isSparse(m):
-                J = np.zeros((n, m.nv))
-                mujoco.mju_sparse2dense(J, d.efc_J, d.efc_J_rownnz, d.efc_J_rowadr, d.efc_J_colind)
-            else:
-                J = np.asarray(d.efc_J[: n * m.nv]).reshape(n, m.nv).copy()
+        n = d.nefc
+        if n == 0:
+            raise RuntimeError("MuJoCo produced no constraint rows: are the equalities active?")
+        types = np.asarray(d.efc_type[:n])
+        if np.any(types != int(mujoco.mjtConstraint.mjCNSTR_EQUALITY)):
+            raise RuntimeError("unexpected non-equality constraint rows (contacts or limits?)")
+        if mujoco.mj_isSparse(m):
+            J = np.zeros((n, m.nv))
+            mujoco.mju_sparse2dense(J, d.efc_J, d.efc_J_rownnz, d.efc_J_rowadr, d.efc_J_colind)
+            return J
+        return np.asarray(d.efc_J[: n * m.nv]).reshape(n, m.nv).copy()
+
+    @contextlib.contextmanager
+    def _equalities(self, enabled: bool):
+        """The equality constraints switched on or off for the block, the flags restored after."""
+        bit = int(_mujoco().mjtDisableBit.mjDSBL_EQUALITY)
+        opt = self.model.opt
+        saved = opt.disableflags
+        opt.disableflags = saved & ~bit if enabled else saved | bit
+        try:
+            yield
         finally:
-            m.opt.disableflags = saved
-        return J
+            opt.disableflags = saved
 
     def inverse_dynamics_open_tree(self) -> np.ndarray:
         """``qfrc_inverse`` of the tree (equalities disabled) at the current qpos, qvel, qacc."""
-        mujoco = _mujoco()
-        m, d = self.model, self.data
-        saved = m.opt.disableflags
-        m.opt.disableflags = saved | int(mujoco.mjtDisableBit.mjDSBL_EQUALITY)
-        try:
-            mujoco.mj_inverse(m, d)
-            b = d.qfrc_inverse.copy()
-        finally:
-            m.opt.disableflags = saved
-        return b
+        with self._equalities(False):
+            _mujoco().mj_inverse(self.model, self.data)
+        return self.data.qfrc_inverse.copy()
 
 
 def load_mujoco(robot: Paminsa, mjcf: str | None = None, **export_kwargs) -> MujocoMachine:
