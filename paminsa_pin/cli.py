@@ -24,6 +24,7 @@ from .model import NOMINAL_POSE, Paminsa
 from .paper import PaperModel
 from .parameters import COUNTERWEIGHT_LOCATIONS, PaminsaParameters
 from .statics import Payload
+from .study.cli import add_parser as add_study_parser
 
 _UNITS = {
     "length": {"": 1.0, "m": 1.0, "cm": 1e-2, "mm": 1e-3},
@@ -224,6 +225,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("mjcf", parents=[common], help="the MuJoCo model (MJCF) for the parameters")
     p.add_argument("--out", help="file to write (default: stdout)")
     p.set_defaults(func=cmd_mjcf)
+    add_study_parser(sub)
     return parser
 
 

@@ -1,0 +1,34 @@
+"""``paminsa study STUDY.toml --out results.parquet [--scheduler serial|ADDRESS] [--workers N]``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+
+def add_parser(subparsers) -> None:
+    """Register the ``study`` subcommand on the ``paminsa`` command's subparsers."""
+    p = subparsers.add_parser("study", help="a design study (STUDY.toml) on Dask: Parquet table + summary")
+    p.add_argument("study", metavar="STUDY.toml", help="the study: base, [ranges], [choices], [sampling], [poses]")
+    p.add_argument("--out", default="results.parquet", help="Parquet table, resumed if present "
+                   "(default: results.parquet); the summary goes beside it (.md, .png)")
+    p.add_argument("--scheduler", default=None, help="'serial' (no Dask) or a Dask scheduler address "
+                   "tcp://host:port (default: an embedded local cluster, one worker process per core)")
+    p.add_argument("--workers", type=int, default=None, help="worker processes of the embedded cluster")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_study)
+
+
+def cmd_study(args) -> None:
+    """Run the study of ``args.study`` and write its table and summary."""
+    from .config import load_study
+    from .runner import run
+    from .summary import write_summary
+
+    study = load_study(args.study)
+    table = run(study.designs, scheduler=args.scheduler, workers=args.workers, out=args.out,
+                poses=study.poses, progress=not args.no_progress)
+    files = write_summary(table, Path(args.out).with_suffix(".md"), title=f"Design study {Path(args.study).name}")
+    counts = table["status"].value_counts()
+    print(f"{len(table)} designs ({table.attrs['evaluated']} evaluated now): "
+          + ", ".join(f"{counts.get(s, 0)} {s}" for s in ("ok", "invalid", "failed")))
+    print("written:\n  " + "\n  ".join(str(f) for f in [Path(args.out), *files]))

@@ -1,0 +1,168 @@
+"""The metrics of one design: :func:`evaluate` (a design → one row of the study's table)."""
+
+from __future__ import annotations
+
+import functools
+import time
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from .. import trajectory
+from ..exceptions import ParameterError, WorkspaceError
+from ..geometry import REGULAR_REGION
+from ..model import NOMINAL_POSE, Paminsa
+from ..paper.coefficients import balancing_mass
+from ..parameters import PaminsaParameters
+from . import design as _design
+from ._pending import regular_mask
+from .boundary import singularity_free_radius
+
+#: the plane of the paper's Fig. 3, where ``singularity_free_radius`` is measured: θ (rad), z (m)
+FIG3_PLANE = (np.pi / 3, -0.3)
+
+#: metric columns (after design_id, status, error and the design variables): name → (unit, meaning)
+METRICS: dict[str, tuple[str, str]] = {
+    "moving_mass": ("kg", "total mass of the moving bodies, counterweights included"),
+    "balancing_mass_joint7": ("kg", "joint-7 counterweight per leg that makes M_p2 = 0, eqs. (7)-(8)"),
+    "static_force_H0": ("N", "M4's static force at H0"),
+    "workspace_coverage": ("1", "fraction of the pose sample assemblable, regular, nominal mode"),
+    "max_static_torque": ("N·m", "max |τ1..3| over the covered poses"),
+    "m4_static_force_min": ("N", "min of M4's static force over the covered poses"),
+    "m4_static_force_max": ("N", "max of M4's static force over the covered poses"),
+    "peak_dynamic_torque": ("N·m", "max |τ1..3| along the paper-like trajectory"),
+    "rms_dynamic_torque": ("N·m", "largest RMS over time of τ1, τ2, τ3 along it"),
+    "peak_dynamic_force": ("N", "max |f4| along it"),
+    "singularity_free_radius": ("m", "largest singularity-free disc around (0, 0) at θ = 60°, z = −0.3 m"),
+    "evaluation_s": ("s", "wall time of the evaluation"),
+}
+STATUSES = ("ok", "invalid", "failed")
+
+
+@dataclass(frozen=True)
+class PoseSample:
+    """The study's fixed sample of the regular test region: ``n`` uniform draws, seed ``seed``.
+
+    Plain uniform draws of :data:`paminsa_pin.geometry.REGULAR_REGION` (x, y in m, θ in rad,
+    z in m), not filtered: a design covers the fraction of them it can reach.
+    """
+
+    n: int = 1000
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if isinstance(self.n, bool) or not isinstance(self.n, int) or self.n < 1:
+            raise ValueError(f"the pose sample needs n ≥ 1 poses (an int), got {self.n!r}")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise ValueError(f"the pose sample's seed must be an int ≥ 0, got {self.seed!r}")
+
+    def poses(self) -> np.ndarray:
+        """The sample, (n, 4): (x, y, θ, z) in m, m, rad, m (read only)."""
+        return _draw(self.n, self.seed)
+
+    def metadata(self) -> dict:
+        """What is stored with the results: n, seed, the region and the Fig.-3 plane."""
+        return {**asdict(self), "region": [list(b) for b in REGULAR_REGION], "fig3_plane": list(FIG3_PLANE)}
+
+
+#: the default pose sample: 1000 uniform draws of the regular test region, seed 0
+DEFAULT_POSES = PoseSample()
+
+
+@functools.lru_cache(maxsize=4)
+def _draw(n: int, seed: int) -> np.ndarray:
+    lo, hi = np.array(REGULAR_REGION).T
+    poses = lo + (hi - lo) * np.random.default_rng(seed).random((n, 4))
+    poses.setflags(write=False)
+    return poses
+
+
+def evaluate(design: dict, base: PaminsaParameters | None = None, *, poses: PoseSample = DEFAULT_POSES) -> dict:
+    """Evaluate one design: a dict of metrics (SI units), one row of the study's table.
+
+    Parameters
+    ----------
+    design : dict
+        Overrides of ``base`` (any float field of PaminsaParameters; ``l_B7`` and ``l_B8`` stay
+        derived) and optionally ``"balance"``: ``"none"``, ``"joint7"``, ``"B3:<d>"``,
+        ``"B8:<d>"`` (d in m), the counterweights :func:`paminsa_pin.balance` adds.
+    base : PaminsaParameters, optional
+        The parameter set the design modifies (default: the paper's).
+    poses : PoseSample
+        The study's fixed sample of the regular test region (default 1000 poses, seed 0).
+
+    Returns
+    -------
+    dict
+        ``design_id`` (str, first 16 hex digits of the SHA-256 of the resolved parameters' TOML),
+        ``status`` (``"ok"``; ``"invalid"``: the parameters fail validation; ``"failed"``: the
+        evaluation raised), ``error`` (the message, ``""`` when ok), the design's variables, and:
+
+        - ``moving_mass`` [kg]: ``Paminsa(p).total_mass``, counterweights included;
+        - ``balancing_mass_joint7`` [kg]: per leg, the joint-7 counterweight that makes
+          M_p2 = 0 (eqs. (7)–(8)) for the design without its counterweights, −M_p2/(g b) with
+          b = −1/k; ≤ 0 where M_p2 ≤ 0 (no counterweight can balance such a machine);
+        - ``static_force_H0`` [N]: M4's static force at H0 = (0, 0, 0, −0.3);
+        - ``workspace_coverage`` [1]: the fraction of ``poses`` that is assemblable, regular
+          (cond ≤ the robot's ``max_condition``) and in the nominal working mode (that of H0);
+        - over those covered poses: ``max_static_torque`` [N·m] max |τ1..3|,
+          ``m4_static_force_min`` and ``m4_static_force_max`` [N];
+        - along the design's own ``trajectory.paper_like(p)`` (rest to rest, 1 m/s² peak),
+          efforts from ``robot.inverse_dynamics``: ``peak_dynamic_torque`` [N·m] max |τ1..3|,
+          ``rms_dynamic_torque`` [N·m] the largest of the three RMS over time of τ1, τ2, τ3,
+          ``peak_dynamic_force`` [N] max |f4|;
+        - ``singularity_free_radius`` [m]: the largest disc around (x, y) = (0, 0) at θ = 60°,
+          z = −0.3 m in the nominal working mode, regular and assemblable (the Fig.-3 boundary;
+          :func:`~paminsa_pin.study.boundary.singularity_free_radius`, to 1e-7 m);
+        - ``evaluation_s`` [s]: wall time of this call.
+
+        An invalid or failed row has ``None`` for every metric but ``evaluation_s``. A design
+        that covers none of the poses is failed (its maxima over them do not exist).
+
+    Raises
+    ------
+    ParameterError
+        If ``design`` is not a design (an unknown or derived variable, a value that is not a
+        number, a malformed balancing option): nothing is evaluated.
+    """
+    t0 = time.perf_counter()
+    _design.check_design(design)
+    base = base if base is not None else PaminsaParameters.paper()
+    row = {"design_id": _design.design_id(design, base), "status": "ok", "error": "", **design}
+    try:
+        params = _design.parameters(design, base)
+    except ParameterError as exc:
+        row.update(status="invalid", error=str(exc))
+    else:
+        try:
+            row.update(_metrics(_design.balanced(design, params), poses.poses()))
+        except Exception as exc:  # noqa: BLE001 - the study goes on; the row says what raised
+            row.update(status="failed", error=f"{type(exc).__name__}: {exc}")
+    if row["status"] != "ok":
+        row.update(dict.fromkeys(METRICS))
+    row["evaluation_s"] = time.perf_counter() - t0
+    return row
+
+
+def _metrics(params: PaminsaParameters, poses: np.ndarray) -> dict:
+    robot = Paminsa(params)
+    unbalanced = params.replace(counterweights=(None, None, None))
+    covered = poses[regular_mask(params, poses, robot.max_condition, working_mode="nominal")]
+    if len(covered) == 0:
+        raise WorkspaceError(f"the design covers none of the {len(poses)} poses of the regular test region")
+    tau_s = robot.static_torques(covered)
+    traj = trajectory.paper_like(params)
+    tau_d = robot.inverse_dynamics(traj.pose, traj.pose_dot, traj.pose_ddot)
+    return {
+        "moving_mass": robot.total_mass,
+        "balancing_mass_joint7": balancing_mass(unbalanced, "joint7"),
+        "static_force_H0": float(robot.static_torques(NOMINAL_POSE)[3]),
+        "workspace_coverage": len(covered) / len(poses),
+        "max_static_torque": float(np.abs(tau_s[:, :3]).max()),
+        "m4_static_force_min": float(tau_s[:, 3].min()),
+        "m4_static_force_max": float(tau_s[:, 3].max()),
+        "peak_dynamic_torque": float(np.abs(tau_d[:, :3]).max()),
+        "rms_dynamic_torque": float(np.sqrt(np.mean(tau_d[:, :3] ** 2, axis=0)).max()),
+        "peak_dynamic_force": float(np.abs(tau_d[:, 3]).max()),
+        "singularity_free_radius": singularity_free_radius(params, robot.max_condition, *FIG3_PLANE),
+    }

@@ -1,0 +1,223 @@
+"""Running a study: designs → table, in-process or on a Dask cluster, chunked, resumable.
+
+Designs travel to the workers as plain dicts (with the base parameter set and the pose sample);
+each worker builds its robots itself. Work is submitted in chunks of a few designs, with a
+bounded window of chunks in flight, so a 10⁵-design study never holds more than a few dozen
+futures. A worker that dies has its chunks rescheduled by Dask's scheduler; a chunk that kills
+workers repeatedly (Dask's ``KilledWorker``) is split and retried design by design, and a design
+that still kills its worker gets a ``"failed"`` row.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+import time
+from collections import deque
+from collections.abc import Callable, Iterator
+from pathlib import Path
+
+import pandas as pd
+from tqdm.auto import tqdm
+
+from ..parameters import PaminsaParameters
+from . import design as _design
+from .metrics import DEFAULT_POSES, METRICS, PoseSample, evaluate
+from .space import Designs
+from .store import ResultStore, to_frame
+
+
+def evaluate_chunk(designs: list[dict], base: PaminsaParameters, poses: PoseSample) -> list[dict]:
+    """Evaluate a chunk of designs (one task): their rows, in order."""
+    return [evaluate(d, base, poses=poses) for d in designs]
+
+
+def run(designs, *, base: PaminsaParameters | None = None, scheduler=None, workers: int | None = None,
+        out: str | Path | None = None, progress: bool = True, poses: PoseSample = DEFAULT_POSES,
+        chunk_size: int | None = None, max_in_flight: int | None = None,
+        checkpoint_s: float = 10.0) -> pd.DataFrame:
+    """Evaluate designs (:func:`~paminsa_pin.study.evaluate` each) into one table, in input order.
+
+    Parameters
+    ----------
+    designs : Designs or list of dict
+        The designs (``DesignSpace.sample`` / ``.grid`` give :class:`Designs`, which carry their
+        base parameter set).
+    base : PaminsaParameters, optional
+        The base of plain lists of designs (default: the paper's set); must agree with a
+        :class:`Designs`' own base if both are given.
+    scheduler : None, "serial", str or dask.distributed.Client
+        ``None``: an embedded ``LocalCluster`` on 127.0.0.1, ``workers`` single-threaded worker
+        processes (default: one per core), no dashboard, shut down afterwards; ``"serial"``: an
+        in-process loop, no Dask; ``"tcp://host:port"``: the scheduler of an existing cluster;
+        a ``Client``: used as is (not closed).
+    workers : int, optional
+        Worker processes of the embedded cluster (only with ``scheduler=None``).
+    out : str or Path, optional
+        Parquet file of the table, written as results arrive (``<out>.parts/``) and resumed
+        from: designs whose ``design_id`` is already there are not evaluated again.
+    progress : bool
+        A tqdm progress bar (designs).
+    poses : PoseSample
+        The fixed sample of the regular test region (stored with the results).
+    chunk_size : int, optional
+        Designs per task (default: 1 to 8, at least four tasks per worker thread; serial: 1).
+    max_in_flight : int, optional
+        Tasks submitted but not yet collected (default: 4 per worker thread, at least 16).
+    checkpoint_s : float
+        With ``out``, results are written at least this often, s (0: after every task).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per design (columns: ``design_id``, ``status``, ``error``, the design variables,
+        the metrics of :data:`~paminsa_pin.study.metrics.METRICS`). ``attrs["pose_sample"]`` is
+        the pose sample, ``attrs["evaluated"]`` the number of designs evaluated by this call.
+        Whatever the scheduler, the table is identical bit for bit but for ``evaluation_s``
+        (wall time).
+
+    Raises
+    ------
+    ParameterError
+        If a design is malformed (see :func:`~paminsa_pin.study.design.check_design`), before
+        anything is evaluated.
+    ValueError
+        For a bad argument, or an ``out`` computed with another pose sample.
+    """
+    base = _base(designs, base)
+    designs = list(designs)
+    for d in designs:
+        _design.check_design(d)
+    if not designs:
+        raise ValueError("no designs to evaluate")
+    for name, value in (("workers", workers), ("chunk_size", chunk_size), ("max_in_flight", max_in_flight)):
+        _check_count(name, value)
+    if workers is not None and scheduler is not None:
+        raise ValueError(f"workers= sizes the embedded cluster (scheduler=None), got scheduler={scheduler!r}")
+    if not (math.isfinite(checkpoint_s) and checkpoint_s >= 0):
+        raise ValueError(f"checkpoint_s must be a finite number of seconds ≥ 0, got {checkpoint_s!r}")
+    ids = [_design.design_id(d, base) for d in designs]
+    variables = tuple(dict.fromkeys(name for d in designs for name in d))
+    store = ResultStore(out, poses.metadata()) if out is not None else None
+    results = store.done() if store is not None else {}
+    todo = list({i: d for i, d in zip(ids, designs) if i not in results}.values())
+    bar = tqdm(total=len(designs), initial=len(designs) - len(todo), unit="design", desc="study",
+               disable=not progress)
+    pending: list[dict] = []
+    last_write = time.monotonic()
+
+    def collect(rows: list[dict]) -> None:
+        nonlocal last_write
+        for row in rows:
+            results[row["design_id"]] = row
+        pending.extend(rows)
+        bar.update(len(rows))
+        if store is not None and time.monotonic() - last_write >= checkpoint_s:
+            _flush()
+
+    def _flush() -> None:
+        nonlocal last_write
+        if pending:
+            store.append(to_frame(pending, tuple(dict.fromkeys(k for r in pending for k in r if k in variables))))
+            pending.clear()
+        last_write = time.monotonic()
+
+    try:
+        if todo and scheduler == "serial":
+            for chunk in _chunks(todo, chunk_size or 1):
+                collect(evaluate_chunk(chunk, base, poses))
+        elif todo:
+            with _client(scheduler, workers) as client:
+                _on_dask(client, todo, base, poses, collect, chunk_size, max_in_flight)
+    finally:
+        bar.close()
+        if store is not None:
+            _flush()
+    fill = {name: _design.base_value(name, base) for name in variables}
+    rows = [{**results[i], **fill, **d} for i, d in zip(ids, designs)]
+    table = to_frame(rows, variables)
+    table.attrs.update(pose_sample=poses.metadata(), evaluated=len(todo))
+    if store is not None:
+        store.consolidate(table)
+    return table
+
+
+def _base(designs, base: PaminsaParameters | None) -> PaminsaParameters:
+    own = designs.base if isinstance(designs, Designs) else None
+    if base is not None and not isinstance(base, PaminsaParameters):
+        raise ValueError(f"base must be a PaminsaParameters, got {type(base).__name__}")
+    if own is not None and base is not None and own != base:
+        raise ValueError("base= differs from the base parameter set the designs were sampled from")
+    return own or base or PaminsaParameters.paper()
+
+
+def _chunks(todo: list[dict], chunk_size: int) -> Iterator[list[dict]]:
+    return (todo[i : i + chunk_size] for i in range(0, len(todo), chunk_size))
+
+
+def _check_count(name: str, value) -> None:
+    if value is not None and (isinstance(value, bool) or not isinstance(value, int) or value < 1):
+        raise ValueError(f"{name} must be an int ≥ 1, got {value!r}")
+
+
+@contextlib.contextmanager
+def _client(scheduler, workers: int | None):
+    """A dask.distributed Client for ``scheduler`` (see :func:`run`), closed afterwards if made here."""
+    from dask.distributed import Client, LocalCluster
+
+    if isinstance(scheduler, Client):
+        yield scheduler
+    elif scheduler is None:
+        n = workers or os.cpu_count() or 1
+        with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
+                          dashboard_address=None) as cluster, Client(cluster) as client:
+            yield client
+    elif isinstance(scheduler, str) and "://" in scheduler:
+        with Client(scheduler) as client:
+            yield client
+    else:
+        raise ValueError(f"scheduler must be None, 'serial', an address 'tcp://host:port' or a "
+                         f"dask.distributed.Client, got {scheduler!r}")
+
+
+def _on_dask(client, todo: list[dict], base: PaminsaParameters, poses: PoseSample,
+             collect: Callable[[list[dict]], None], chunk_size: int | None, max_in_flight: int | None) -> None:
+    """Submit chunks with at most ``max_in_flight`` in flight; collect their rows as tasks finish."""
+    from dask.distributed import as_completed
+    from distributed.scheduler import KilledWorker
+
+    threads = max(1, sum(client.nthreads().values()))
+    chunks = _chunks(todo, chunk_size or max(1, min(8, len(todo) // (4 * threads))))
+    max_in_flight = max_in_flight or max(16, 4 * threads)
+    retry: deque[list[dict]] = deque()
+    flying: dict = {}
+    done = as_completed()
+
+    def refill() -> None:
+        while len(flying) < max_in_flight:
+            chunk = retry.popleft() if retry else next(chunks, None)
+            if chunk is None:
+                return
+            future = client.submit(evaluate_chunk, chunk, base, poses, pure=False)
+            flying[future] = chunk
+            done.add(future)
+
+    refill()
+    for future in done:
+        chunk = flying.pop(future)
+        if future.status == "error" and isinstance(future.exception(), KilledWorker):
+            if len(chunk) > 1:  # find the design that kills its workers: retry one by one
+                retry.extend([d] for d in chunk)
+            else:
+                collect([_killed(chunk[0], base, future.exception())])
+        else:
+            collect(future.result())  # any other task error stops the study (the parts are kept)
+        future.release()
+        refill()
+
+
+def _killed(design: dict, base: PaminsaParameters, exc: Exception) -> dict:
+    row = {"design_id": _design.design_id(design, base), "status": "failed", **design, **dict.fromkeys(METRICS)}
+    row["error"] = f"KilledWorker: the design's evaluation ended its worker process repeatedly ({exc})"
+    return row

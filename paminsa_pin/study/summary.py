@@ -1,0 +1,158 @@
+"""A study's summary: the Pareto front, a scatter matrix, the best designs, as Markdown + PNG figures.
+
+Figures are ``matplotlib.figure.Figure`` objects (no pyplot, no backend switching).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from matplotlib.figure import Figure
+
+from .design import BALANCE, FLOAT_FIELDS
+from .metrics import METRICS
+
+#: the Pareto objectives, all minimised
+OBJECTIVES = ("max_static_torque", "peak_dynamic_torque", "moving_mass")
+#: the metrics of the scatter matrix (with the numeric design variables before them)
+SCATTER = ("max_static_torque", "peak_dynamic_torque", "rms_dynamic_torque", "peak_dynamic_force",
+           "moving_mass", "workspace_coverage", "singularity_free_radius")
+_VARIABLE_UNITS = {"k": "1", "g": "m/s²"}
+
+
+def unit(column: str) -> str:
+    """The SI unit of a column of the table (metrics, design variables), "" for the others."""
+    if column in METRICS:
+        return METRICS[column][0]
+    if column in _VARIABLE_UNITS:
+        return _VARIABLE_UNITS[column]
+    if column in FLOAT_FIELDS:
+        return "m" if column.startswith(("l_", "R_")) else "kg·m²" if column.startswith("I_") else "kg"
+    return ""
+
+
+def label(column: str) -> str:
+    """``column [unit]``."""
+    return f"{column} [{unit(column)}]" if unit(column) else column
+
+
+def variables(table: pd.DataFrame) -> list[str]:
+    """The design-variable columns of a study's table."""
+    return [c for c in table.columns if c in FLOAT_FIELDS or c == BALANCE]
+
+
+def pareto_front(table: pd.DataFrame, objectives=OBJECTIVES) -> pd.Series:
+    """True for the ok designs that no other ok design dominates (all ``objectives`` minimised).
+
+    In lexicographic order a design can only be dominated by one before it, and then by one of
+    the front found so far: O(N · front size).
+    """
+    ok = table.index[table["status"] == "ok"]
+    values = table.loc[ok, list(objectives)].to_numpy(dtype=float)
+    order = np.lexsort(values.T[::-1])
+    front: list[int] = []
+    for i in order:
+        f = values[front]
+        if not ((f <= values[i]).all(axis=1) & (f < values[i]).any(axis=1)).any():
+            front.append(i)
+    out = pd.Series(False, index=table.index)
+    out[ok[front]] = True
+    return out
+
+
+def best_designs(table: pd.DataFrame, n: int = 10) -> pd.DataFrame:
+    """The Pareto designs with the lowest peak dynamic torque (at most n), variables and objectives."""
+    front = table[pareto_front(table)].sort_values(["peak_dynamic_torque", "max_static_torque"])
+    return front[["design_id", *variables(table), *OBJECTIVES, "peak_dynamic_force"]].head(n)
+
+
+def _groups(table: pd.DataFrame):
+    if BALANCE in table.columns:
+        return [(str(option), table[BALANCE] == option) for option in dict.fromkeys(table[BALANCE])]
+    return [("designs", pd.Series(True, index=table.index))]
+
+
+def scatter_matrix_figure(table: pd.DataFrame, columns=None) -> Figure:
+    """Pairwise scatter plots of the ok designs (histograms on the diagonal), coloured by balancing option."""
+    ok = table[table["status"] == "ok"]
+    columns = list(columns or [c for c in variables(table) if c != BALANCE] + list(SCATTER))
+    n = len(columns)
+    fig = Figure(figsize=(2.1 * n, 2.1 * n), layout="constrained")
+    axes = fig.subplots(n, n, squeeze=False)
+    groups = _groups(ok)
+    for i, ci in enumerate(columns):
+        for j, cj in enumerate(columns):
+            ax = axes[i, j]
+            if i == j:
+                edges = np.histogram_bin_edges(ok[ci].to_numpy(float), bins=15)
+                ax.hist([ok.loc[rows, ci].to_numpy(float) for _, rows in groups], bins=edges, stacked=True,
+                        label=[name for name, _ in groups])
+            else:
+                for name, rows in groups:
+                    ax.scatter(ok.loc[rows, cj].to_numpy(float), ok.loc[rows, ci].to_numpy(float), s=8,
+                               alpha=0.7, label=name)
+            if i == n - 1:
+                ax.set_xlabel(label(cj), fontsize=7)
+            if j == 0:
+                ax.set_ylabel(label(ci), fontsize=7)
+            ax.tick_params(labelsize=6)
+    if len(groups) > 1:
+        axes[0, 0].legend(fontsize=7, title=BALANCE, title_fontsize=7)
+    fig.suptitle(f"{len(ok)} evaluated designs")
+    return fig
+
+
+def pareto_figure(table: pd.DataFrame) -> Figure:
+    """Max static torque against peak dynamic torque, coloured by moving mass; the Pareto front ringed."""
+    ok = table["status"] == "ok"
+    front = pareto_front(table)
+    fig = Figure(figsize=(7.5, 5.5), layout="constrained")
+    ax = fig.subplots()
+    x, y = (table.loc[ok, c].to_numpy(float) for c in OBJECTIVES[:2])
+    points = ax.scatter(x, y, c=table.loc[ok, "moving_mass"].to_numpy(float), cmap="viridis", s=22)
+    ax.scatter(table.loc[front, OBJECTIVES[0]].to_numpy(float), table.loc[front, OBJECTIVES[1]].to_numpy(float),
+               s=90, facecolors="none", edgecolors="tab:red", label="Pareto front (the three objectives)")
+    fig.colorbar(points, ax=ax, label=label("moving_mass"))
+    ax.set_xlabel(label(OBJECTIVES[0]))
+    ax.set_ylabel(label(OBJECTIVES[1]))
+    ax.grid(alpha=0.3)
+    ax.legend()
+    ax.set_title("Static against dynamic torque (M1–M3), moving mass in colour")
+    return fig
+
+
+def _markdown_table(frame: pd.DataFrame) -> list[str]:
+    head = [label(c) for c in frame.columns]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for _, row in frame.iterrows():
+        cells = [f"{v:.4g}" if isinstance(v, float) else str(v).replace("|", "\\|") for v in row]
+        lines.append("| " + " | ".join(cells) + " |")
+    return lines
+
+
+def write_summary(table: pd.DataFrame, path: str | Path, title: str = "Design study") -> list[Path]:
+    """Write ``path`` (Markdown) and its figures beside it (``<stem>_pareto.png``,
+    ``<stem>_scatter_matrix.png``); returns the files written."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    figures = {"pareto": pareto_figure(table), "scatter_matrix": scatter_matrix_figure(table)}
+    files = []
+    for name, fig in figures.items():
+        files.append(path.with_name(f"{path.stem}_{name}.png"))
+        fig.savefig(files[-1], dpi=110)
+    counts = table["status"].value_counts()
+    pose = table.attrs.get("pose_sample", {})
+    lines = [f"# {title}", "",
+             f"{len(table)} designs: " + ", ".join(f"{counts.get(s, 0)} {s}" for s in ("ok", "invalid", "failed"))
+             + (f"; pose sample: {pose['n']} poses of the regular test region, seed {pose['seed']}." if pose else "."),
+             "", "## Pareto front", "", f"![Pareto front]({files[0].name})", "",
+             ("Best designs (Pareto front of max static torque, peak dynamic torque and moving mass, "
+              "lowest peak dynamic torque first):"), "", *_markdown_table(best_designs(table)), "",
+             "## Scatter matrix", "", f"![scatter matrix]({files[1].name})", ""]
+    bad = table[table["status"] != "ok"]
+    if len(bad):
+        lines += ["## Designs not evaluated", "", *_markdown_table(bad[["design_id", "status", "error"]].head(20)), ""]
+    path.write_text("\n".join(lines))
+    return [path, *files]
