@@ -99,6 +99,7 @@ def run(designs, *, base: PaminsaParameters | None = None, scheduler=None, worke
         raise ValueError(f"checkpoint_s must be a finite number of seconds ≥ 0, got {checkpoint_s!r}")
     ids = [_design.design_id(d, base) for d in designs]
     variables = tuple(dict.fromkeys(name for d in designs for name in d))
+    fill = {name: _design.base_value(name, base) for name in variables}  # a variable a design leaves out
     store = ResultStore(out, poses.metadata()) if out is not None else None
     results = store.done() if store is not None else {}
     todo = list({i: d for i, d in zip(ids, designs) if i not in results}.values())
@@ -119,7 +120,7 @@ def run(designs, *, base: PaminsaParameters | None = None, scheduler=None, worke
     def _flush() -> None:
         nonlocal last_write
         if pending:
-            store.append(to_frame(pending, tuple(dict.fromkeys(k for r in pending for k in r if k in variables))))
+            store.append(to_frame([{**fill, **row} for row in pending], variables))
             pending.clear()
         last_write = time.monotonic()
 
@@ -134,7 +135,6 @@ def run(designs, *, base: PaminsaParameters | None = None, scheduler=None, worke
         bar.close()
         if store is not None:
             _flush()
-    fill = {name: _design.base_value(name, base) for name in variables}
     rows = [{**results[i], **fill, **d} for i, d in zip(ids, designs)]
     table = to_frame(rows, variables)
     table.attrs.update(pose_sample=poses.metadata(), evaluated=len(todo))

@@ -1,0 +1,345 @@
+"""Design studies (paminsa_pin.study): sampling, the metrics, and runs on real Dask clusters.
+
+Every cluster here is real and local (127.0.0.1): an embedded LocalCluster of 2 worker
+processes, one started by a fixture (whose worker is killed mid-study), and a `dask scheduler` +
+two `dask worker` subprocesses driven by `paminsa study`. Every process started is stopped by
+its pid. Design counts and the pose sample are kept small; runs are shared in module fixtures.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import paminsa_pin as pp
+from paminsa_pin import study
+from paminsa_pin.exceptions import ParameterError
+from paminsa_pin.geometry import REGULAR_REGION
+from paminsa_pin.study import runner
+from paminsa_pin.study.boundary import singularity_free_radius
+from paminsa_pin.study.config import load_study
+from paminsa_pin.study.store import read_metadata
+from paminsa_pin.study.summary import pareto_front, write_summary
+
+ROOT = Path(__file__).resolve().parents[1]
+BIN = Path(sys.executable).parent
+ENV = {**os.environ, "PYTHONPATH": str(ROOT)}
+POSES = study.PoseSample(200, 3)
+STUDY_TOML = """base = "paper"
+[ranges]
+k = [2.5, 4.0]
+[choices]
+balance = ["none", "joint7", "B3:0.05"]
+[sampling]
+method = "grid"
+n = 2
+[poses]
+n = 200
+seed = 3
+"""
+INVALID = {"k": 0.9, "balance": "none"}  # k ≤ 1: the parameter set refuses it
+UNASSEMBLABLE = {"l_B3": 0.2, "l_B4": 0.2, "balance": "none"}  # |P8P5| at H0 > l_B4 + l_B8 = 0.4 m
+
+
+def same(a: pd.DataFrame, b: pd.DataFrame) -> None:
+    """Bit for bit equal, but for evaluation_s (wall time)."""
+    pd.testing.assert_frame_equal(a.drop(columns="evaluation_s"), b.drop(columns="evaluation_s"), check_exact=True)
+
+
+@pytest.fixture(scope="module")
+def study_file(tmp_path_factory) -> Path:
+    path = tmp_path_factory.mktemp("study") / "STUDY.toml"
+    path.write_text(STUDY_TOML)
+    return path
+
+
+@pytest.fixture(scope="module")
+def designs(study_file) -> study.Designs:
+    """The TOML's 6 designs, then an invalid one and one that cannot assemble at H0."""
+    grid = load_study(study_file).designs
+    return study.Designs([*grid, INVALID, UNASSEMBLABLE], grid.base)
+
+
+@pytest.fixture(scope="module")
+def serial(designs) -> pd.DataFrame:
+    return study.run(designs, scheduler="serial", poses=POSES, progress=False)
+
+
+@pytest.fixture(scope="module")
+def client():
+    """A LocalCluster of 2 single-threaded worker processes on 127.0.0.1 and its client."""
+    from dask.distributed import Client, LocalCluster
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      dashboard_address=None) as cluster, Client(cluster) as c:
+        yield c
+
+
+def _children() -> set[int]:
+    """Child processes of this one, but multiprocessing's resource tracker (it lives as long as we do)."""
+    import psutil
+
+    return {p.pid for p in psutil.Process().children(recursive=True)
+            if "resource_tracker" not in " ".join(p.cmdline())}
+
+
+# ---------------------------------------------------------------------------- sampling
+SPACE = study.DesignSpace(ranges={"k": (2.5, 4.0), "l_B4": (0.55, 0.70)},
+                          choices={"balance": ["none", "joint7", "B3:0.05"]})
+
+
+@pytest.mark.parametrize("method", ["sobol", "lhs", "random"])
+def test_sampling_sizes_bounds_and_seeds(method):
+    a = SPACE.sample(64, method=method, seed=0)
+    assert len(a) == 64 and a.base == pp.PaminsaParameters.paper()
+    assert all(set(d) == {"k", "l_B4", "balance"} for d in a)
+    k, l4 = np.array([d["k"] for d in a]), np.array([d["l_B4"] for d in a])
+    assert k.min() >= 2.5 and k.max() < 4.0 and l4.min() >= 0.55 and l4.max() < 0.70
+    assert k.max() - k.min() > 1.2  # spread over the range, not clumped
+    assert {d["balance"] for d in a} == {"none", "joint7", "B3:0.05"}
+    assert SPACE.sample(64, method=method, seed=0) == a  # reproducible by seed
+    assert SPACE.sample(64, method=method, seed=1) != a
+
+
+def test_lhs_stratifies_and_sobol_balances():
+    n = 32
+    for name, (lo, hi) in SPACE.ranges.items():
+        x = np.array([d[name] for d in SPACE.sample(n, method="lhs", seed=4)])
+        assert sorted(np.floor((x - lo) / (hi - lo) * n).astype(int)) == list(range(n))  # one per stratum
+        x = np.array([d[name] for d in SPACE.sample(n, method="sobol", seed=4)])
+        assert np.histogram(x, bins=4, range=(lo, hi))[0].tolist() == [8, 8, 8, 8]  # base-2 balance
+
+
+def test_grid():
+    g = SPACE.grid({"k": 3, "l_B4": 2})
+    assert len(g) == 3 * 2 * 3
+    assert g[0] == {"k": 2.5, "l_B4": 0.55, "balance": "none"}
+    assert g[1] == {"k": 2.5, "l_B4": 0.55, "balance": "joint7"}
+    assert g[-1] == {"k": 4.0, "l_B4": 0.70, "balance": "B3:0.05"}
+    assert sorted({d["k"] for d in g}) == [2.5, 3.25, 4.0]
+    assert len(SPACE.grid(2)) == 12
+    with pytest.raises(ValueError, match="count for each range"):
+        SPACE.grid({"k": 3})
+
+
+def test_bad_spaces_and_designs_are_refused():
+    with pytest.raises(ParameterError, match=r"l_B7 is derived \(l_B7 = l_B4/k"):
+        study.DesignSpace(ranges={"l_B7": (0.1, 0.3)})
+    with pytest.raises(ParameterError, match="l_B8 is derived"):
+        study.evaluate({"l_B8": 0.4})
+    with pytest.raises(ParameterError, match="unknown design variable 'kk'"):
+        study.DesignSpace(ranges={"kk": (1, 2)})
+    with pytest.raises(ParameterError, match="low < high"):
+        study.DesignSpace(ranges={"k": (3.0, 2.0)})
+    with pytest.raises(ParameterError, match="'B3:<d>' needs a distance d > 0 m"):
+        study.DesignSpace(choices={"balance": ["B3:-0.1"]})
+    with pytest.raises(ParameterError, match="balance option must be"):
+        study.run([{"balance": "B5:0.1"}], scheduler="serial", progress=False)
+    with pytest.raises(ParameterError, match="must be a number"):
+        study.evaluate({"k": "3"})
+
+
+# ---------------------------------------------------------------------------- metrics
+def test_paper_reference_values():
+    row = study.evaluate({})
+    assert row["status"] == "ok" and row["error"] == ""
+    assert round(row["balancing_mass_joint7"], 3) == 2.783
+    assert round(row["static_force_H0"], 3) == 219.970
+    assert row["workspace_coverage"] == 1.0
+    robot = pp.Paminsa(pp.PaminsaParameters.paper())
+    assert row["moving_mass"] == robot.total_mass
+    traj = pp.trajectory.paper_like(robot.params)
+    tau = robot.inverse_dynamics(traj.pose, traj.pose_dot, traj.pose_ddot)
+    assert row["peak_dynamic_torque"] == np.abs(tau[:, :3]).max()
+    rms = max(np.sqrt(np.mean(tau[:, j] ** 2)) for j in range(3))
+    assert row["rms_dynamic_torque"] == pytest.approx(rms, rel=1e-14)  # summation order only
+    assert row["peak_dynamic_force"] == np.abs(tau[:, 3]).max()
+    lo, hi = np.array(REGULAR_REGION).T
+    poses = lo + (hi - lo) * np.random.default_rng(0).random((1000, 4))  # the default sample, all covered
+    tau_s = robot.static_torques(poses)
+    assert row["max_static_torque"] == np.abs(tau_s[:, :3]).max()
+    assert (row["m4_static_force_min"], row["m4_static_force_max"]) == (tau_s[:, 3].min(), tau_s[:, 3].max())
+    assert row["design_id"] == hashlib.sha256(robot.params.to_toml_string().encode()).hexdigest()[:16]
+    assert study.evaluate({"k": 3.0})["design_id"] == row["design_id"]  # the same parameter set
+
+
+def test_balanced_design_cancels_the_static_torques():
+    row = study.evaluate({"balance": "joint7"})
+    assert row["max_static_torque"] < 1e-9
+    assert row["moving_mass"] == pytest.approx(pp.Paminsa().total_mass + 3 * 2.783, abs=1e-12)
+    assert row["m4_static_force_max"] - row["m4_static_force_min"] < 1e-9
+    assert row["balancing_mass_joint7"] == pytest.approx(2.783, abs=1e-12)  # of the unbalanced machine
+    assert row["peak_dynamic_torque"] < study.evaluate({})["peak_dynamic_torque"]
+
+
+def test_singularity_free_radius_is_the_fig3_boundary():
+    params = pp.PaminsaParameters.paper()
+    r = singularity_free_radius(params, 1e4)
+    tmap = pp.static_torque_map(np.pi / 3, -0.3, resolution=401, params=params, progress=False)
+    X, Y = np.meshgrid(tmap.x, tmap.y)
+    h = tmap.x[1] - tmap.x[0]
+    assert abs(np.hypot(X, Y)[~tmap.valid].min() - r) < h  # the nearest invalid grid pose
+    from paminsa_pin.study._pending import regular_mask
+
+    phi = np.linspace(0, 2 * np.pi, 7200, endpoint=False)
+    for radius, inside in ((r * (1 - 1e-6), True), (r + 1e-6, False)):
+        poses = np.column_stack([radius * np.cos(phi), radius * np.sin(phi), np.full(phi.size, np.pi / 3),
+                                 np.full(phi.size, -0.3)])
+        ok = regular_mask(params, poses, 1e4, working_mode="nominal")
+        assert ok.all() if inside else not ok.all()
+
+
+def test_invalid_and_unassemblable_rows(serial):
+    by_status = serial.set_index("design_id")
+    invalid = serial[serial["k"] == 0.9].iloc[0]
+    assert invalid["status"] == "invalid"
+    assert invalid["error"] == "magnification k must be > 1, got k = 0.9"
+    failed = serial[serial["l_B4"] == 0.2].iloc[0]
+    assert failed["status"] == "failed"
+    assert failed["error"].startswith("WorkspaceError: pose outside the workspace: leg 1 cannot assemble")
+    for row in (invalid, failed):
+        assert all(row[m] is pd.NA for m in study.METRICS if m != "evaluation_s")
+    assert (serial["status"] == "ok").sum() == 6 and len(by_status) == 8
+    assert set(serial.loc[serial["status"] == "ok", "l_B4"]) == {0.63}  # filled with the base's value
+
+
+# ---------------------------------------------------------------------------- schedulers
+def test_embedded_cluster_equals_serial_bit_for_bit(designs, serial):
+    before = _children()
+    table = study.run(designs, scheduler=None, workers=2, poses=POSES, progress=False)
+    same(table, serial)
+    assert list(table["design_id"]) == list(serial["design_id"])  # input order
+    assert table.attrs["evaluated"] == 8
+    deadline = time.monotonic() + 10
+    while _children() - before and time.monotonic() < deadline:  # the cluster is shut down afterwards
+        time.sleep(0.2)
+    assert not _children() - before
+
+
+def test_killed_worker_every_row_once(client, designs, serial):
+    pids = client.run(os.getpid)  # worker address -> pid
+    victim, pid = next(iter(pids.items()))
+    result: dict = {}
+    thread = threading.Thread(target=lambda: result.update(table=study.run(
+        designs, scheduler=client, poses=POSES, progress=False, chunk_size=1, max_in_flight=4)))
+    thread.start()
+    deadline = time.monotonic() + 60
+    while not client.processing().get(victim) and time.monotonic() < deadline:
+        time.sleep(0.01)
+    in_flight = client.processing().get(victim)
+    os.kill(pid, signal.SIGKILL)
+    thread.join(timeout=120)
+    assert in_flight, "the worker had no design in flight when it was killed"
+    assert not thread.is_alive()
+    table = result["table"]
+    assert table["design_id"].is_unique and len(table) == len(designs)
+    same(table, serial)
+    assert pid not in client.run(os.getpid).values()  # the nanny restarted a fresh process
+
+
+def test_resume_after_kill_evaluates_only_the_missing(designs, serial, tmp_path, monkeypatch):
+    out = tmp_path / "results.parquet"
+    spec = tmp_path / "designs.json"
+    spec.write_text(json.dumps(list(designs)))
+    code = (f"import json; from paminsa_pin import study; study.run(json.load(open({str(spec)!r})), "
+            f"scheduler='serial', out={str(out)!r}, poses=study.PoseSample(200, 3), progress=False, "
+            f"checkpoint_s=0)")
+    proc = subprocess.Popen([sys.executable, "-c", code], env=ENV)
+    parts = out.with_name(out.name + ".parts")
+    try:
+        deadline = time.monotonic() + 120
+        while len(list(parts.glob("part-*.parquet"))) < 3 and proc.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.02)
+    finally:
+        proc.kill()  # mid-study, possibly mid-write
+        proc.wait()
+    assert not out.exists()
+    done = {i for p in parts.glob("part-*.parquet") for i in pd.read_parquet(p)["design_id"]}
+    assert 3 <= len(done) < len(designs)
+    calls: list[int] = []
+    evaluate_chunk = runner.evaluate_chunk
+    monkeypatch.setattr(runner, "evaluate_chunk", lambda chunk, *a: calls.append(len(chunk)) or evaluate_chunk(chunk, *a))
+    table = study.run(designs, scheduler="serial", out=out, poses=POSES, progress=False)
+    assert sum(calls) == table.attrs["evaluated"] == len(designs) - len(done)
+    same(table, serial)
+    assert not parts.exists()
+    same(pd.read_parquet(out), serial)
+    assert read_metadata(out) == POSES.metadata()
+    calls.clear()
+    assert study.run(designs, scheduler="serial", out=out, poses=POSES, progress=False).attrs["evaluated"] == 0
+    assert calls == []
+    with pytest.raises(ValueError, match="computed with the pose sample"):
+        study.run(designs, scheduler="serial", out=out, poses=study.PoseSample(100, 3), progress=False)
+
+
+def test_cli_on_a_dask_scheduler_and_two_workers(study_file, serial, tmp_path):
+    from dask.distributed import Client
+
+    sched_file = tmp_path / "scheduler.json"
+    started = [subprocess.Popen([str(BIN / "dask"), "scheduler", "--host", "127.0.0.1", "--port", "0",
+                                 "--no-dashboard", "--scheduler-file", str(sched_file)], env=ENV,
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    try:
+        deadline = time.monotonic() + 60
+        while not sched_file.exists() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        address = json.loads(sched_file.read_text())["address"]
+        assert address.startswith("tcp://127.0.0.1:")
+        for _ in range(2):
+            started.append(subprocess.Popen([str(BIN / "dask"), "worker", address, "--nthreads", "1",
+                                             "--no-nanny", "--host", "127.0.0.1", "--no-dashboard"], env=ENV,
+                                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        with Client(address) as c:
+            c.wait_for_workers(2, timeout=60)
+        out = tmp_path / "results.parquet"
+        p = subprocess.run([str(BIN / "paminsa"), "study", str(study_file), "--out", str(out), "--scheduler",
+                            address, "--no-progress"], env=ENV, capture_output=True, text=True, timeout=300,
+                           check=False)
+        assert p.returncode == 0, p.stderr[-2000:]
+        assert p.stdout.startswith("6 designs (6 evaluated now): 6 ok, 0 invalid, 0 failed")
+        with Client(address) as c:
+            counts = c.run_on_scheduler(lambda dask_scheduler: dict(
+                dask_scheduler.task_prefixes["evaluate_chunk"].state_counts))
+            assert len(c.scheduler_info()["workers"]) == 2
+        assert counts["memory"] >= 2  # the designs ran on this cluster, in several tasks
+        table = pd.read_parquet(out)
+        same(table, serial[serial["status"] == "ok"].drop(columns=["l_B3", "l_B4"]).reset_index(drop=True))
+        for name in ("results.md", "results_pareto.png", "results_scatter_matrix.png"):
+            assert (tmp_path / name).stat().st_size > 0
+    finally:
+        for proc in reversed(started):
+            proc.send_signal(signal.SIGTERM)
+        for proc in reversed(started):
+            try:
+                proc.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
+
+
+# ---------------------------------------------------------------------------- summary
+def test_pareto_front_and_summary(serial, tmp_path):
+    front = pareto_front(serial)
+    ok = serial[serial["status"] == "ok"]
+    objectives = ["max_static_torque", "peak_dynamic_torque", "moving_mass"]
+    values = ok[objectives].to_numpy(float)
+    for i, v in zip(ok.index, values):
+        dominated = ((values <= v).all(axis=1) & (values < v).any(axis=1)).any()
+        assert front[i] == (not dominated)
+    assert not front[serial["status"] != "ok"].any()
+    files = write_summary(serial, tmp_path / "summary.md")
+    text = files[0].read_text()
+    assert "8 designs: 6 ok, 1 invalid, 1 failed" in text
+    assert "| max_static_torque [N·m] | peak_dynamic_torque [N·m] | moving_mass [kg] |" in text
+    assert "magnification k must be > 1" in text
