@@ -105,8 +105,8 @@ class Context:
 
     def __init__(self, quick: bool):
         from paminsa_pin import trajectory
-        from paminsa_pin.geometry import regular_region_poses
-        from paminsa_pin.model import NOMINAL_POSE, Paminsa
+        from paminsa_pin.geometry import NOMINAL_POSE, regular_region_poses
+        from paminsa_pin.robot import Paminsa
 
         self.quick = quick
         self.rep = 3 if quick else 7

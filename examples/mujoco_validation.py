@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from paminsa_pin.export import build_mjcf
-from paminsa_pin.model import Paminsa
+from paminsa_pin.robot import Paminsa
 from paminsa_pin.trajectory import paper_like
 from paminsa_pin.validate import comparison_figure, run_validation
 

@@ -10,9 +10,17 @@ Arakelian, Guégan, Briot, "Static and dynamic analysis of the PAMINSA", ASME ID
 
 from . import paper, trajectory
 from .balancing import balance
-from .exceptions import ConvergenceError, PaminsaError, ParameterError, SingularityError, WorkspaceError
+from .exceptions import (
+    ConvergenceError,
+    PaminsaError,
+    ParameterError,
+    SingularityError,
+    WorkingModeError,
+    WorkspaceError,
+)
 from .maps import TorqueMap, static_torque_map
-from .model import NOMINAL_POSE, Paminsa, load
+from .geometry import NOMINAL_POSE
+from .robot import Paminsa, load
 from .parameters import Counterweight, PaminsaParameters
 from .simulation import SimulationResult, simulate
 from .statics import Payload
@@ -31,6 +39,7 @@ __all__ = [
     "SimulationResult",
     "SingularityError",
     "TorqueMap",
+    "WorkingModeError",
     "WorkspaceError",
     "balance",
     "load",

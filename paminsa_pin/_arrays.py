@@ -2,7 +2,12 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
+
 import numpy as np
+
+from .exceptions import PaminsaError
 
 
 def as_batch(value, name: str = "pose", width: int = 4) -> tuple[np.ndarray, bool]:
@@ -52,3 +57,19 @@ def broadcast_rates(rate, n: int, name: str, single: bool) -> np.ndarray:
         raise ValueError(f"{name} must have the shape of the pose ({'(4,)' if single else f'({n}, 4)'}), "
                          f"got {np.shape(rate)}")
     return arr
+
+
+@contextmanager
+def worded_for(single: bool) -> Iterator[None]:
+    """Word the package's errors for the caller's input: a single sample has no sample index.
+
+    The computational functions always name the sample of a batch (``" (sample i)"``); a public
+    function given one pose wraps its work in ``with worded_for(single):`` so that the message
+    of an error about sample 0 drops the index. The exception and its attributes are kept.
+    """
+    try:
+        yield
+    except PaminsaError as exc:
+        if single and exc.args and isinstance(exc.args[0], str):
+            exc.args = (exc.args[0].replace(" (sample 0)", ""), *exc.args[1:])
+        raise

@@ -20,7 +20,8 @@ from .description import build_description
 from .exceptions import PaminsaError
 from .export import to_mjcf
 from .geometry import regular_region_poses
-from .model import NOMINAL_POSE, Paminsa
+from .geometry import NOMINAL_POSE
+from .robot import Paminsa
 from .paper import PaperModel
 from .parameters import COUNTERWEIGHT_LOCATIONS, PaminsaParameters
 from .statics import Payload

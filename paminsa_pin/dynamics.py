@@ -1,28 +1,26 @@
 """Closed-loop inverse dynamics by RNEA on the tree and a Jacobian-transpose map to the actuators.
 
-Along a consistent state (q, v, a) (``kinematics.state``), b = rnea(q, v, a) is the tree's
-effort; the actuators take τ_a = Eᵀ b with E = ∂q/∂q_a (virtual work). Two routes give E:
-
-- ``method="closed_form"`` (default): E = K J_a⁻¹ from the differentiated closed form
-  (:mod:`paminsa_pin.loop_rates`), vectorized over the batch; one RNEA call per sample.
-- ``method="constraints"``: Sᵀ τ_a + Jᵀ f = b on Pinocchio's independent closure rows; the
-  passive rows give the closure forces f = J_p⁻ᵀ b_p and the actuators τ_a = b_a − J_aᵀ f.
+Along a consistent state (q, v, a) of a loop route (:mod:`paminsa_pin.routes`), b = rnea(q, v, a)
+is the tree's effort; the actuators take τ_a = Eᵀ b with E = ∂q/∂q_a (virtual work).
 """
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 import pinocchio as pin
-from scipy.linalg.lapack import dgetrs as _getrs
 
 from . import closures
-from ._arrays import as_batch, broadcast_rates, like_input
-from .kinematics import check_method, closed_form_states, closed_loop_states
-from .model import Paminsa
+from ._arrays import as_batch, broadcast_rates, like_input, worded_for
+from .routes import actuation_map_at, route
+
+if TYPE_CHECKING:
+    from .model import PaminsaModel, Workspace
 
 
-def inverse_dynamics(robot: Paminsa, pose, pose_dot=None, pose_ddot=None, *, return_forces: bool = False,
-                     method: str = "closed_form"):
+def inverse_dynamics(robot: PaminsaModel, pose, pose_dot=None, pose_ddot=None, *, return_forces: bool = False,
+                     method: str = "closed_form", working_mode: str = "nominal", ws: Workspace | None = None):
     """Actuator efforts that make the platform follow (pose, pose_dot, pose_ddot).
 
     Parameters
@@ -33,8 +31,12 @@ def inverse_dynamics(robot: Paminsa, pose, pose_dot=None, pose_ddot=None, *, ret
     return_forces : bool
         Also return the closure forces.
     method : {"closed_form", "constraints"}
-        How E = ∂q/∂q_a and the tree's rates are obtained (see the module); the results agree
-        to round-off, the closed form is several times faster (``benchmarks/``).
+        The loop route giving E = ∂q/∂q_a and the tree's rates (:mod:`paminsa_pin.routes`); the
+        results agree to round-off, the closed form is several times faster (``benchmarks/``).
+    working_mode : {"nominal", "any"}
+        Refuse poses outside the nominal working mode, or accept any.
+    ws : Workspace, optional
+        Buffers to use (default: the calling thread's own).
 
     Returns
     -------
@@ -51,32 +53,25 @@ def inverse_dynamics(robot: Paminsa, pose, pose_dot=None, pose_ddot=None, *, ret
     n = poses.shape[0]
     pd = broadcast_rates(pose_dot, n, "pose_dot", single)
     pdd = broadcast_rates(pose_ddot, n, "pose_ddot", single)
-    check_method(method)
-    m, ws = robot.model, robot._ws
-    d = ws.data
-    if method == "closed_form":
-        q, rates = closed_form_states(robot, poses, pd, pdd, single)
+    loop = route(method)
+    ws = robot.default_workspace() if ws is None else ws
+    m, d = robot.model, ws.data
+    with worded_for(single):
+        s = loop.states(robot, poses, pd, pdd, ws, working_mode=working_mode)
         b = np.empty((n, robot.nv))
         for i in range(n):
-            b[i] = pin.rnea(m, d, q[i], rates.v[i], rates.a[i])
-        tau = rates.actuator_share(b)
-    else:
-        act, pas = robot.actuated_v, robot.passive_v
-        tau, b = np.empty((n, 4)), np.empty((n, robot.nv))
-        q = np.empty((n, robot.nq))
-        for i, qi, v, a, (lu, piv), Ja in closed_loop_states(robot, poses, pd, pdd, single, ws):
-            b[i] = pin.rnea(m, d, qi, v, a)
-            f = _getrs(lu, piv, b[i, pas], trans=1)[0]  # = scipy.linalg.lu_solve(lu, b_p, trans=1)
-            tau[i] = b[i, act] - Ja.T @ f
-            q[i] = qi
-    tau = like_input(tau, single)
-    if not return_forces:
-        return tau
-    return tau, like_input(_closure_forces(robot, q, b, ws), single)
+            b[i] = pin.rnea(m, d, s.q[i], s.v[i], s.a[i])
+        tau = like_input(s.actuator_efforts(b), single)
+        if not return_forces:
+            return tau
+        return tau, like_input(closure_forces(robot, s.q, b, ws), single)
 
 
-def _closure_forces(robot: Paminsa, q: np.ndarray, b: np.ndarray, ws) -> np.ndarray:
-    """Minimum-norm closure forces (N, 11, 3) balancing the passive efforts b_p: J_pᵀ f = b_p."""
+def closure_forces(robot: PaminsaModel, q: np.ndarray, b: np.ndarray, ws: Workspace | None = None) -> np.ndarray:
+    """Minimum-norm closure forces (N, 11, 3), N, balancing the passive efforts b_p: J_pᵀ f = b_p.
+
+    ``q`` (N, nq) tree configurations, ``b`` (N, nv) tree efforts there (N·m, N).
+    """
     forces = np.empty((q.shape[0], len(robot.constraint_models), 3))
     for i in range(q.shape[0]):
         J = closures.closure_jacobian(robot, q[i], ws)
@@ -84,23 +79,11 @@ def _closure_forces(robot: Paminsa, q: np.ndarray, b: np.ndarray, ws) -> np.ndar
     return forces
 
 
-def actuation_map(robot: Paminsa, q: np.ndarray, ws=None) -> np.ndarray:
-    """E = ∂v/∂q̇_a (nv, 4) at tree configuration q: v = E q̇_a on the closed loop.
-
-    Rows of the actuated joints are the identity, passive rows −J_p⁻¹ J_a on the independent
-    closure rows (units: rad/rad, m/m, rad/m, m/rad as the joints are revolute or prismatic).
-    """
-    J = closures.closure_jacobian(robot, q, ws)[robot.rows_for(q)]
-    E = np.zeros((robot.nv, 4))
-    E[robot.actuated_v] = np.eye(4)
-    E[robot.passive_v] = -np.linalg.solve(J[:, robot.passive_v], J[:, robot.actuated_v])
-    return E
-
-
-def reduced_mass_matrix(robot: Paminsa, q: np.ndarray, ws=None) -> np.ndarray:
-    """M_a = Eᵀ M(q) E (4, 4): the inertia the actuators see (kg·m² for M1–M3, kg for M4)."""
-    ws = ws or robot._ws
-    E = actuation_map(robot, q, ws)
+def reduced_mass_matrix(robot: PaminsaModel, q: np.ndarray, ws: Workspace | None = None) -> np.ndarray:
+    """M_a = Eᵀ M(q) E (4, 4) at a tree configuration q (nq,): the inertia the actuators see
+    (kg·m² for M1–M3, kg for M4), E = ∂q/∂q_a (:func:`~paminsa_pin.routes.actuation_map_at`)."""
+    ws = robot.default_workspace() if ws is None else ws
+    E = actuation_map_at(robot, q, ws)
     return E.T @ mass_matrix(robot.model, ws.data, q) @ E
 
 

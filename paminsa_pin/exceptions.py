@@ -49,5 +49,27 @@ class SingularityError(PaminsaError, ValueError):
         self.index = index
 
 
+class WorkingModeError(SingularityError):
+    """A pose in another working mode than the nominal one (beyond a type-II singularity).
+
+    The nominal working mode is the sign of det ∂(θ1, θ2, θ3)/∂(x, y, θ) at the home pose H0;
+    a pose where the sign differs cannot be reached from H0 without crossing a parallel
+    singularity. Pass ``working_mode="any"`` to the function to accept it.
+
+    Attributes
+    ----------
+    sign : int
+        The sign (+1 or −1) of the determinant at the offending pose.
+    pose : tuple of 4 floats or None
+        The offending pose (x, y, θ, z), m and rad.
+    """
+
+    def __init__(self, message: str, *, sign: int = 0, pose: tuple[float, ...] | None = None,
+                 index: int | None = None):
+        super().__init__(message, condition=float("inf"), index=index)
+        self.sign = sign
+        self.pose = pose
+
+
 class ConvergenceError(PaminsaError, RuntimeError):
     """An iterative solver (forward geometry) did not converge."""

@@ -54,7 +54,8 @@ import numpy as np
 import pinocchio as pin
 
 from ._arrays import as_single
-from .model import NOMINAL_POSE, Paminsa
+from .geometry import NOMINAL_POSE
+from .robot import Paminsa
 from .parameters import PaminsaParameters
 
 __all__ = [

@@ -13,13 +13,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._arrays import as_batch, like_input
-from .exceptions import SingularityError, WorkspaceError
+from ._arrays import as_batch, like_input, worded_for
+from .exceptions import SingularityError, WorkingModeError, WorkspaceError
 from .parameters import PaminsaParameters
 
 BETA_OFF = np.array([np.pi / 6, 5 * np.pi / 6, 3 * np.pi / 2])  # β_k = θ_k + β_off,k
 GAMMA = np.array([7 * np.pi / 6, -np.pi / 6, np.pi / 2])  # platform attachment angles γ_k
 MIN_AXIS_DISTANCE = 1e-6  # m: below this X1, θ_k is undefined (P5 on the actuator axis)
+#: the nominal pose H0 (x, y, θ, z) of the specification, m and rad
+NOMINAL_POSE = np.array([0.0, 0.0, 0.0, -0.3])
+NOMINAL_POSE.flags.writeable = False
+#: the working modes a pose may be in: the nominal one (that of H0), or any
+WORKING_MODES = ("nominal", "any")
 #: the regular test region of the specification §1: (low, high) of x, y (m), θ (rad), z (m)
 REGULAR_REGION = ((-0.15, 0.15), (-0.15, 0.15), (-np.pi / 3, np.pi / 3), (-0.7, -0.2))
 
@@ -91,23 +96,22 @@ def assembles(params: PaminsaParameters, rho: np.ndarray) -> np.ndarray:
     return (rho > lo * (1 + _RHO_MARGIN)) & (rho < hi * (1 - _RHO_MARGIN))
 
 
-def _check_workspace(params: PaminsaParameters, rho: np.ndarray, single: bool) -> None:
+def _check_workspace(params: PaminsaParameters, rho: np.ndarray) -> None:
     lo, hi = params.rho_range
     bad = ~assembles(params, rho)
     if bad.any():
         i, leg = np.argwhere(bad)[0]
         r = rho[i, leg]
         how = f"over-stretched by {r - hi:.6g} m" if r >= hi * (1 - _RHO_MARGIN) else f"folded by {lo - r:.6g} m"
-        where = "" if single else f" (sample {i})"
         raise WorkspaceError(
-            f"pose outside the workspace{where}: leg {leg + 1} cannot assemble, "
+            f"pose outside the workspace (sample {i}): leg {leg + 1} cannot assemble, "
             f"|P8P5| = {r:.6g} m is outside the admissible interval [{lo:.6g}, {hi:.6g}] m ({how})",
             leg=int(leg) + 1,
             index=int(i),
         )
 
 
-def leg_geometry(params: PaminsaParameters, poses: np.ndarray, *, single: bool = False) -> LegGeometry:
+def leg_geometry(params: PaminsaParameters, poses: np.ndarray) -> LegGeometry:
     """In-plane geometry of every leg (specification §4) for poses of shape (N, 4).
 
     Raises :class:`WorkspaceError` where a pantograph cannot assemble and
@@ -119,9 +123,8 @@ def leg_geometry(params: PaminsaParameters, poses: np.ndarray, *, single: bool =
     X1 = np.hypot(d[..., 0], d[..., 1])
     if (X1 < MIN_AXIS_DISTANCE).any():
         i, leg = np.argwhere(X1 < MIN_AXIS_DISTANCE)[0]
-        where = "" if single else f" (sample {i})"
         raise SingularityError(
-            f"singular pose{where}: P5 of leg {leg + 1} is {X1[i, leg]:.3g} m from the actuator "
+            f"singular pose (sample {i}): P5 of leg {leg + 1} is {X1[i, leg]:.3g} m from the actuator "
             f"axis, θ{leg + 1} is undefined (condition number inf)",
             index=int(i),
         )
@@ -130,20 +133,23 @@ def leg_geometry(params: PaminsaParameters, poses: np.ndarray, *, single: bool =
     X4 = -X1 / (params.k - 1)
     z5 = p5[..., 2]
     r9, h9, rho = point9(params, X1, X4, z5)
-    _check_workspace(params, rho, single)
+    _check_workspace(params, rho)
     phi = np.arctan2(h9, r9 - X4)
     psi = np.arctan2(z5 - h9, X1 - r9)
     Z = (poses[:, 3] + params.l_B5) / params.k + params.l_B2
     return LegGeometry(beta, theta, X1, X4, z5, r9, h9, phi, psi, Z)
 
 
-def inverse_geometry(params: PaminsaParameters, pose) -> np.ndarray:
+def inverse_geometry(params: PaminsaParameters, pose, *, working_mode: str = "nominal") -> np.ndarray:
     """Inverse geometric model (specification §4): pose (x, y, θ, z) → q_a = (θ1, θ2, θ3, Z).
 
     Parameters
     ----------
     pose : array_like, shape (4,) or (N, 4)
         Platform pose, (m, m, rad, m).
+    working_mode : {"nominal", "any"}
+        Refuse poses outside the nominal working mode (:class:`~paminsa_pin.WorkingModeError`),
+        or answer for any pose that assembles.
 
     Returns
     -------
@@ -151,7 +157,9 @@ def inverse_geometry(params: PaminsaParameters, pose) -> np.ndarray:
         Actuated coordinates (rad, rad, rad, m).
     """
     poses, single = as_batch(pose, "pose")
-    g = leg_geometry(params, poses, single=single)
+    with worded_for(single):
+        g = leg_geometry(params, poses)
+        check_nominal(params, poses, working_mode=working_mode)
     return like_input(np.column_stack([g.theta, g.Z]), single)
 
 
@@ -279,7 +287,7 @@ def polar_rates(d: np.ndarray, dd: np.ndarray, ddd: np.ndarray):
 
 
 def actuation_rates(
-    params: PaminsaParameters, poses: np.ndarray, pose_dot: np.ndarray, pose_ddot: np.ndarray, *, single: bool = False
+    params: PaminsaParameters, poses: np.ndarray, pose_dot: np.ndarray, pose_ddot: np.ndarray
 ):
     """Closed-form actuated rates from platform rates, all arrays (N, 4).
 
@@ -287,7 +295,7 @@ def actuation_rates(
     (rad, rad/s, rad/s²; m, m/s, m/s²): q̇_a = J_a ṗ and q̈_a = J_a p̈ + J̇_a ṗ, written out
     from θ_k = atan2(d_y, d_x) − β_off,k with d = P5_k,xy − e_k.
     """
-    g = leg_geometry(params, poses, single=single)
+    g = leg_geometry(params, poses)
     _, _, theta_dot, theta_ddot = polar_rates(*p5_rates(params, poses, pose_dot, pose_ddot))
     k = params.k
     q_a = np.column_stack([g.theta, g.Z])
@@ -297,13 +305,18 @@ def actuation_rates(
 
 
 def regular_mask(params: PaminsaParameters, poses: np.ndarray, max_condition: float,
-                 J_a: np.ndarray | None = None) -> np.ndarray:
+                 J_a: np.ndarray | None = None, *, working_mode: str = "nominal") -> np.ndarray:
     """Which poses (N, 4) are assemblable and regular, without raising: bool (N,).
 
     A pose is kept where every pantograph assembles (:func:`assembles`), every P5 is off its
-    actuator axis, and cond(∂(θ1,θ2,θ3)/∂(x,y,θ)) ≤ ``max_condition``. ``J_a`` is the poses'
-    :func:`actuation_jacobian` if already computed.
+    actuator axis, cond(∂(θ1,θ2,θ3)/∂(x,y,θ)) ≤ ``max_condition`` and, unless ``working_mode``
+    is ``"any"``, the pose is in the nominal working mode (:func:`working_mode_mask`). ``J_a``
+    is the poses' :func:`actuation_jacobian` if already computed.
     """
+    check_working_mode_name(working_mode)
+    if J_a is None:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            J_a = actuation_jacobian(params, poses)
     e = axis_points(params)
     p5 = platform_points(params, poses)
     d = p5[..., :2] - e[None]
@@ -311,7 +324,8 @@ def regular_mask(params: PaminsaParameters, poses: np.ndarray, max_condition: fl
     X4 = -X1 / (params.k - 1)
     rho = np.hypot(X1 - X4, p5[..., 2])
     ok = ((X1 >= MIN_AXIS_DISTANCE) & assembles(params, rho)).all(axis=1)
-    return ok & (actuation_condition(params, poses, J_a) <= max_condition)
+    ok &= actuation_condition(params, poses, J_a) <= max_condition
+    return ok & working_mode_mask(params, poses, J_a) if working_mode == "nominal" else ok
 
 
 def actuation_condition(params: PaminsaParameters, poses: np.ndarray, J_a: np.ndarray | None = None) -> np.ndarray:
@@ -345,3 +359,61 @@ def regular_region_poses(params: PaminsaParameters, n: int, seed: int = 0, max_c
         draws = lo + (hi - lo) * rng.random((2 * n, 4))
         poses = np.vstack([poses, draws[regular_mask(params, draws, max_condition)]])
     return poses[:n]
+
+
+# ---------------------------------------------------------------------------- working modes
+def check_working_mode_name(working_mode: str) -> None:
+    """Raise ``ValueError`` unless ``working_mode`` is one of :data:`WORKING_MODES`."""
+    if working_mode not in WORKING_MODES:
+        raise ValueError(f"working_mode must be one of {WORKING_MODES}, got {working_mode!r}")
+
+
+def working_mode_sign(params: PaminsaParameters, poses: np.ndarray, J_a: np.ndarray | None = None) -> np.ndarray:
+    """sign det ∂(θ1, θ2, θ3)/∂(x, y, θ) of each pose (N, 4): (N,) of +1, −1 (0 where undefined).
+
+    The determinant vanishes on the type-II (parallel) singularities only, so its sign labels the
+    working mode of a pose (the pantographs taken in the lower assembly mode of the closed-form
+    IGM). ``J_a`` is :func:`actuation_jacobian` of the poses if already at hand.
+    """
+    if J_a is None:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            J_a = actuation_jacobian(params, poses)
+    finite = np.isfinite(J_a).all(axis=(1, 2))
+    sign = np.zeros(poses.shape[0])
+    sign[finite] = np.sign(np.linalg.det(J_a[finite, :3, :3]))
+    return sign
+
+
+def nominal_sign(params: PaminsaParameters) -> float:
+    """The sign of the working-mode determinant at H0 (:data:`NOMINAL_POSE`): the nominal mode."""
+    return float(working_mode_sign(params, NOMINAL_POSE[None])[0])
+
+
+def working_mode_mask(params: PaminsaParameters, poses: np.ndarray, J_a: np.ndarray | None = None) -> np.ndarray:
+    """Which poses (N, 4) are in the nominal working mode (that of H0): bool (N,), never raising."""
+    return working_mode_sign(params, poses, J_a) == nominal_sign(params)
+
+
+def check_nominal(params: PaminsaParameters, poses: np.ndarray, J_a: np.ndarray | None = None,
+                  working_mode: str = "nominal") -> None:
+    """Raise :class:`WorkingModeError` at the first pose (N, 4) outside the nominal working mode.
+
+    Nothing is checked with ``working_mode="any"``. The message names the sample, the pose and
+    the determinant's sign against the nominal one.
+    """
+    check_working_mode_name(working_mode)
+    if working_mode == "any":
+        return
+    sign = working_mode_sign(params, poses, J_a)
+    nominal = nominal_sign(params)
+    bad = sign != nominal
+    if bad.any():
+        i = int(np.argmax(bad))
+        pose = tuple(float(x) for x in poses[i])
+        raise WorkingModeError(
+            f"pose in another working mode (sample {i}): at {list(pose)} the sign of "
+            f"det ∂(θ1,θ2,θ3)/∂(x,y,θ) is {sign[i]:+.0f}, at H0 it is {nominal:+.0f}; the machine cannot "
+            f"reach this pose from H0 without crossing a type-II singularity (pass working_mode='any' "
+            f"to accept it)",
+            sign=int(sign[i]), pose=pose, index=i,
+        )

@@ -20,40 +20,19 @@ det G = l_B8 l_B4 sin(ψ − φ), non-zero inside the workspace (the pantograph 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .geometry import GAMMA, LegGeometry, leg_geometry, p5_rates, polar_rates
+from .model import SOURCES
 
-#: the closed-form sources every tree joint is a linear combination of, per leg then shared
-SOURCES = tuple(f"{name}{k}" for k in range(3) for name in ("beta", "X4", "phi", "psi")) + ("theta", "Z")
+if TYPE_CHECKING:
+    from .model import PaminsaModel
+
 #: the sources that are the actuated coordinates (θ1, θ2, θ3, Z), up to constants
 _ACTUATED = [SOURCES.index(name) for name in ("beta0", "beta1", "beta2", "Z")]
 _DZ = np.array([0.0, 0.0, 0.0, 1.0])  # ∂z/∂p
-
-#: per leg, each tree joint's value as a combination of the leg's sources
-_LEG_JOINTS = {"joint10": {"beta": 1}, "joint2": {"beta": 1}, "joint8p": {"X4": 1}, "joint8_B8": {"phi": 1},
-               "joint8_B7": {"psi": 1}, "joint9": {"psi": 1, "phi": -1}, "joint7": {"phi": 1, "psi": -1}}
-
-
-def source_map(robot) -> np.ndarray:
-    """C (nv, 14): tree joint values as combinations of :data:`SOURCES` (up to constants).
-
-    Mirrors :func:`paminsa_pin.kinematics.tree_configurations`: joints 10 and 2 turn by
-    θ_k = β_k − β_off,k, slider 8' is X4, pins 8 at φ (B8) and ψ (B7), pin 9 at ψ − φ, pin 7 at
-    φ − ψ; leg 1's joint 5 at −ψ_1 and joint 6 at θ − β_1; joint 1 (M4) is Z.
-    """
-    C = np.zeros((robot.nv, len(SOURCES)))
-    col = {name: i for i, name in enumerate(SOURCES)}
-    vi = robot.v_index
-    for k in range(3):
-        for joint, combo in _LEG_JOINTS.items():
-            for name, c in combo.items():
-                C[vi[f"leg{k + 1}_{joint}"], col[f"{name}{k}"]] = c
-    C[vi["leg1_joint5"], col["psi0"]] = -1
-    C[vi["leg1_joint6"], col["theta"]], C[vi["leg1_joint6"], col["beta0"]] = 1, -1
-    C[vi["joint1"], col["Z"]] = 1
-    return C
 
 
 @dataclass(frozen=True)
@@ -69,7 +48,7 @@ class LoopRates:
     J_a : numpy.ndarray, shape (N, 4, 4)
         ∂q_a/∂p (the rows of ``grad`` of β_k and Z; equal to ``geometry.actuation_jacobian``).
     C : numpy.ndarray, shape (nv, 14)
-        The robot's :func:`source_map`.
+        The robot's ``source_map``.
     """
 
     grad: np.ndarray
@@ -83,30 +62,17 @@ class LoopRates:
         """∂q/∂p, shape (N, nv, 4): rad or m per m or rad of (x, y, θ, z)."""
         return np.matmul(self.C, self.grad)
 
-    def actuator_share(self, b: np.ndarray) -> np.ndarray:
-        """τ_a = J_a⁻ᵀ Kᵀ b (N, 4): the actuators' share of tree efforts b (N, nv), virtual work.
 
-        Units: N·m for M1–M3, N for M4 (b in N·m and N per joint). J_a is block-diagonal:
-        the horizontal 3×3 block and ∂Z/∂z = 1/k.
-        """
-        # generalized force on (x, y, θ, z); einsum (not BLAS) sums each sample alike in any batch
-        Q = np.einsum("ns,nsj->nj", np.einsum("ni,is->ns", b, self.C), self.grad)
-        tau = np.empty_like(Q)
-        tau[:, :3] = np.linalg.solve(np.swapaxes(self.J_a[:, :3, :3], 1, 2), Q[:, :3, None])[..., 0]
-        tau[:, 3] = Q[:, 3] / self.J_a[:, 3, 3]
-        return tau
-
-
-def loop_rates(robot, poses: np.ndarray, pose_dot: np.ndarray, pose_ddot: np.ndarray, *,
-               single: bool = False, g: LegGeometry | None = None) -> LoopRates:
+def loop_rates(robot: PaminsaModel, poses: np.ndarray, pose_dot: np.ndarray, pose_ddot: np.ndarray, *,
+               g: LegGeometry | None = None) -> LoopRates:
     """Closed-form rates of the tree for checked poses (N, 4) and their rates (N, 4) (see module).
 
     ``g`` is the poses' :func:`~paminsa_pin.geometry.leg_geometry` if already computed (it
-    raises for poses outside the workspace, ``single`` wording the error for one pose).
+    raises for poses outside the workspace).
     """
     p = robot.params
     n = poses.shape[0]
-    g = leg_geometry(p, poses, single=single) if g is None else g
+    g = leg_geometry(p, poses) if g is None else g
     d, dd, ddd = p5_rates(p, poses, pose_dot, pose_ddot)
     _, X1_ddot, _, beta_ddot = polar_rates(d, dd, ddd)
     # ∂d/∂p: d = (x, y) + R_pl (cos, sin)(θ + γ_k) − e_k
@@ -139,7 +105,7 @@ def loop_rates(robot, poses: np.ndarray, pose_dot: np.ndarray, pose_ddot: np.nda
     grad[:, 12] = (0.0, 0.0, 1.0, 0.0)
     grad[:, 13] = (0.0, 0.0, 0.0, 1.0 / p.k)
     acc[:, 12], acc[:, 13] = pose_ddot[:, 2], pose_ddot[:, 3] / p.k
-    C = robot._source_map
+    C = robot.source_map
     v = np.einsum("is,ns->ni", C, (grad * pose_dot[:, None, :]).sum(-1))
     J_a = grad[:, _ACTUATED]  # θ_k = β_k − β_off,k and Z: geometry.actuation_jacobian, already at hand
     return LoopRates(grad, v, np.einsum("is,ns->ni", C, acc), J_a, C)

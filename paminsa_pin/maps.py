@@ -9,7 +9,7 @@ import scipy.ndimage
 from tqdm.auto import tqdm
 
 from .geometry import actuation_jacobian, regular_mask
-from .model import Paminsa
+from .robot import Paminsa
 from .parameters import PaminsaParameters
 
 
@@ -100,11 +100,9 @@ def static_torque_map(
     poses = np.column_stack([X.ravel(), Y.ravel(), np.full(X.size, theta), np.full(X.size, z)])
     with np.errstate(divide="ignore", invalid="ignore"):  # inf/NaN where a P5 is on its axis
         Ja = actuation_jacobian(robot.params, poses)
-    valid = regular_mask(robot.params, poses, robot.max_condition, Ja)
-    # a type-II singularity changes the sign of det ∂(θ1,θ2,θ3)/∂(x,y,θ): keep the centre's side
-    det = np.zeros(poses.shape[0])
-    det[valid] = np.linalg.det(Ja[valid, :3, :3])
-    valid = _connected_to_centre(valid & (np.sign(det) == np.sign(det[_centre(X, Y, valid)])), X, Y)
+    # the nominal working mode only: beyond the type-II singularity curve around the centre the
+    # sign of det ∂(θ1,θ2,θ3)/∂(x,y,θ) flips (geometry.working_mode_mask)
+    valid = _connected_to_centre(regular_mask(robot.params, poses, robot.max_condition, Ja), X, Y)
     tau = np.zeros((poses.shape[0], 4))
     idx = np.flatnonzero(valid)
     chunks = [idx[i : i + chunk] for i in range(0, idx.size, chunk)]

@@ -12,7 +12,8 @@ from . import simulation, trajectory
 from .balancing import balance
 from .geometry import regular_region_poses
 from .maps import static_torque_map
-from .model import NOMINAL_POSE, Paminsa
+from .geometry import NOMINAL_POSE
+from .robot import Paminsa
 from .paper import PaperModel
 from .parameters import PaminsaParameters
 from .plots import default_vmax, efforts_figure, torque_map_figure

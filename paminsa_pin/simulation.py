@@ -1,7 +1,7 @@
 """Forward constrained simulation of the closed-loop machine (the role ADAMS plays in the paper).
 
 Each step solves Pinocchio's constrained forward dynamics as an explicit KKT system
-(``pin.forwardDynamics``) on a fixed, non-redundant set of closure rows (``Paminsa.rows_for``):
+(``pin.forwardDynamics``) on a fixed, non-redundant set of closure rows (``robot.row_sets``):
 off the loop manifold — where RK4 stages sit, O(dt²) away — the redundant rows of the planar
 loops become independent, so they are never handed to the solver, and no damping is needed.
 Optional Baumgarte terms pull the closures back: J a = −γ − 2ζω J v − ω² r.
@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
@@ -21,7 +22,10 @@ import scipy.linalg
 from . import closures
 from .dynamics import reduced_mass_matrix
 from .geometry import actuation_rates
-from .model import Paminsa, Workspace
+
+if TYPE_CHECKING:
+    from .model import PaminsaModel, Workspace
+    from .robot import Paminsa
 
 
 @dataclass(frozen=True)
@@ -50,14 +54,14 @@ class SimulationResult:
 class _Dynamics:
     """Right-hand side of the constrained equations of motion, with reusable buffers."""
 
-    def __init__(self, robot: Paminsa, baumgarte: tuple[float, float] | None, ws: Workspace):
+    def __init__(self, robot: PaminsaModel, baumgarte: tuple[float, float] | None, ws: Workspace):
         self.robot, self.ws = robot, ws
         self.kp, self.kd = (0.0, 0.0) if baumgarte is None else baumgarte
         self._pairs = [(cm.calc, cd) for cm, cd in zip(robot.constraint_models, ws.constraint_datas)]
         self._drift = np.zeros((len(self._pairs), 3))  # γ of every point closure, m/s²
         self._tau = np.zeros(robot.nv)
         nv = robot.nv  # flat indices of the rows of each set in a stacked Jacobian (33, nv)
-        self._takers = [(r[:, None] * nv + np.arange(nv)[None, :]).ravel() for r in robot._row_sets]
+        self._takers = [(r[:, None] * nv + np.arange(nv)[None, :]).ravel() for r in robot.row_sets.sets]
 
     def acceleration(self, q, v, tau_a, k):
         """Tree accelerations (nv,) under efforts τ_a (4,), the closure rows of set ``k`` enforced.
@@ -70,7 +74,7 @@ class _Dynamics:
         for j, (calc, cd) in enumerate(self._pairs):
             calc(m, d, cd)
             drift[j] = cd.constraint_acceleration_error
-        rows = robot._row_sets[k]
+        rows = robot.row_sets.sets[k]
         J = pin.getConstraintsJacobian(m, d, ws.models, ws.datas).take(self._takers[k]).reshape(len(rows), -1)
         gamma = drift.ravel().take(rows)
         if self.kp or self.kd:
@@ -222,7 +226,7 @@ def simulate(
     y = np.concatenate([q0, v0, [0.0]])
     for n in range(steps + 1):
         t = n * dt
-        k = robot.row_set_index(y[:nq])  # one independent row set for the whole step
+        k = robot.row_sets.index_for(y[:nq])  # one independent row set for the whole step
         k1, out_tau[n] = rhs(t, y, k)
         Y[n] = y
         residual[n], energy[n] = dyn.last_state_report()
@@ -242,7 +246,8 @@ def simulate(
     )  # fmt: skip
 
 
-def accelerations(robot: Paminsa, q, v, tau_a) -> np.ndarray:
-    """Tree accelerations (nv,) of the constrained dynamics at (q, v) under efforts τ_a (4,)."""
+def accelerations(robot: PaminsaModel, q, v, tau_a, ws: Workspace | None = None) -> np.ndarray:
+    """Tree accelerations (nv,) of the constrained dynamics at (q, v) under efforts τ_a (4,) (N·m, N)."""
     q = np.asarray(q, float)
-    return _Dynamics(robot, None, robot._ws).acceleration(q, np.asarray(v, float), tau_a, robot.row_set_index(q))
+    ws = robot.default_workspace() if ws is None else ws
+    return _Dynamics(robot, None, ws).acceleration(q, np.asarray(v, float), tau_a, robot.row_sets.index_for(q))

@@ -1,27 +1,23 @@
 """Statics: actuator holding efforts by Jacobian-transpose maps of Pinocchio's gravity terms.
 
-The actuators hold τ_a = Eᵀ g(q) (Pinocchio's generalized gravity g, E = ∂q/∂q_a): the paper's
-eqs. (1)–(3), all masses at once. Two routes give E (as in :mod:`paminsa_pin.dynamics`):
-
-- ``method="closed_form"`` (default): E = K J_a⁻¹ from the differentiated closed form,
-  τ_a = J_a⁻ᵀ Kᵀ g (:mod:`paminsa_pin.loop_rates`);
-- ``method="constraints"``: Sᵀ τ_a + Jᵀ f = g on Pinocchio's independent closure rows; the
-  passive rows give f = J_p⁻ᵀ g_p and the actuators τ_a = g_a − J_aᵀ f, E = [I; −J_p⁻¹ J_a].
+The actuators hold τ_a = Eᵀ g(q) (Pinocchio's generalized gravity g, E = ∂q/∂q_a of the loop
+route, :mod:`paminsa_pin.routes`): the paper's eqs. (1)–(3), all masses at once.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
-from scipy.linalg.lapack import dgesv as _gesv
 
-from . import closures
-from ._arrays import as_batch, like_input
+from ._arrays import as_batch, like_input, worded_for
 from .description import link_inertials
-from .kinematics import check_method, check_regular, closed_form_states, tree_configurations
-from .model import Paminsa
+from .routes import route
+
+if TYPE_CHECKING:
+    from .model import PaminsaModel, Workspace
 
 
 @dataclass(frozen=True)
@@ -52,7 +48,7 @@ class Payload:
         if self.mass < 0:
             raise ValueError(f"payload mass must be >= 0 kg, got {self.mass}")
 
-    def external_forces(self, robot: Paminsa, data: pin.Data) -> list:
+    def external_forces(self, robot: PaminsaModel, data: pin.Data) -> list:
         """The payload as Pinocchio external forces per joint (LOCAL joint frames), after FK."""
         m = robot.model
         frame = m.frames[robot.platform_frame]
@@ -70,8 +66,12 @@ class Payload:
         return fext
 
 
-def _gravity_batch(robot: Paminsa, q: np.ndarray, payload: Payload | None, ws) -> np.ndarray:
-    """Generalized gravity (and payload) terms g(q) of the tree for configurations (N, nq): (N, nv)."""
+def gravity_terms(robot: PaminsaModel, q: np.ndarray, payload: Payload | None, ws: Workspace) -> np.ndarray:
+    """Generalized gravity (and payload) terms g(q) of the tree for configurations (N, nq): (N, nv).
+
+    N·m per revolute joint, N per prismatic one; Pinocchio's ``computeGeneralizedGravity`` or,
+    with a payload, ``computeStaticTorque`` with the payload's external forces.
+    """
     m, d = robot.model, ws.data
     b = np.empty((q.shape[0], robot.nv))
     if payload is None:
@@ -84,27 +84,8 @@ def _gravity_batch(robot: Paminsa, q: np.ndarray, payload: Payload | None, ws) -
     return b
 
 
-def _split_jacobian_T(robot: Paminsa, q: np.ndarray, k: int, ws) -> np.ndarray:
-    """Transposed independent closure rows of row set k at q, passive joints first: (nv, 20)."""
-    J = closures.closure_jacobian(robot, q, ws)
-    return J.take(robot._row_takers[k]).reshape(len(robot.passive_v), -1).T
-
-
-def _project(robot: Paminsa, JT: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """τ_a = b_a − J_aᵀ f with J_pᵀ f = b_p (the actuated/passive split of Sᵀτ + Jᵀf = b)."""
-    npas = len(robot.passive_v)
-    return b[robot.actuated_v] - JT[npas:] @ _solve(JT[:npas], b[robot.passive_v])
-
-
-def _solve(M: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """M x = b by LAPACK gesv (scipy.linalg.solve's LU without its wrappers)."""
-    _, _, x, info = _gesv(M, b)
-    if info > 0:
-        raise np.linalg.LinAlgError("Matrix is singular.")
-    return x
-
-
-def static_torques(robot: Paminsa, pose, payload: Payload | None = None, *, method: str = "closed_form") -> np.ndarray:
+def static_torques(robot: PaminsaModel, pose, payload: Payload | None = None, *, method: str = "closed_form",
+                   working_mode: str = "nominal", ws: Workspace | None = None) -> np.ndarray:
     """Actuator holding efforts τ_st = ∂V/∂q_a on the closed loop (paper eqs. (1)–(3)).
 
     Parameters
@@ -114,7 +95,11 @@ def static_torques(robot: Paminsa, pose, payload: Payload | None = None, *, meth
     payload : Payload, optional
         A point mass on the platform or a wrench applied to it.
     method : {"closed_form", "constraints"}
-        How E = ∂q/∂q_a is obtained (see the module); the results agree to round-off.
+        The loop route giving E = ∂q/∂q_a (:mod:`paminsa_pin.routes`); they agree to round-off.
+    working_mode : {"nominal", "any"}
+        Refuse poses outside the nominal working mode, or accept any.
+    ws : Workspace, optional
+        Buffers to use (default: the calling thread's own).
 
     Returns
     -------
@@ -122,22 +107,15 @@ def static_torques(robot: Paminsa, pose, payload: Payload | None = None, *, meth
         (τ1, τ2, τ3) in N·m for M1–M3 and the force of M4 in N (positive along +q_a).
     """
     poses, single = as_batch(pose, "pose")
-    check_method(method)
-    ws = robot._ws
-    if method == "closed_form":
-        zeros = np.zeros_like(poses)
-        q, rates = closed_form_states(robot, poses, zeros, zeros, single)
-        return like_input(rates.actuator_share(_gravity_batch(robot, q, payload, ws)), single)
-    q = tree_configurations(robot, poses, single)  # raises first for unassemblable poses
-    check_regular(robot, poses, single)
-    first, b = robot.first_row_set(q), _gravity_batch(robot, q, payload, ws)
-    out = np.empty((poses.shape[0], 4))
-    for i in range(poses.shape[0]):
-        out[i] = _project(robot, _split_jacobian_T(robot, q[i], 0 if first[i] else 1, ws), b[i])
-    return like_input(out, single)
+    loop = route(method)
+    ws = robot.default_workspace() if ws is None else ws
+    zeros = np.zeros_like(poses)
+    with worded_for(single):
+        s = loop.states(robot, poses, zeros, zeros, ws, working_mode=working_mode)
+    return like_input(s.actuator_efforts(gravity_terms(robot, s.q, payload, ws)), single)
 
 
-def mass_elements(robot: Paminsa) -> list[tuple[str, int, pin.SE3, float]]:
+def mass_elements(robot: PaminsaModel) -> list[tuple[str, int, pin.SE3, float]]:
     """Every body or joint mass of the URDF: (link name, parent joint, centre-of-mass placement
     in that joint's frame, mass kg)."""
     m = robot.model
@@ -148,8 +126,18 @@ def mass_elements(robot: Paminsa) -> list[tuple[str, int, pin.SE3, float]]:
     return out
 
 
-def static_torque_contributions(robot: Paminsa, pose) -> dict[str, np.ndarray]:
+def static_torque_contributions(robot: PaminsaModel, pose, *, working_mode: str = "nominal",
+                                ws: Workspace | None = None) -> dict[str, np.ndarray]:
     """The share of each body and joint mass in the static efforts (paper eqs. (1)–(3)).
+
+    Parameters
+    ----------
+    pose : array_like, shape (4,) or (N, 4)
+        Platform pose (x, y, θ, z): m, m, rad, m.
+    working_mode : {"nominal", "any"}
+        Refuse poses outside the nominal working mode, or accept any.
+    ws : Workspace, optional
+        Buffers to use (default: the calling thread's own).
 
     Returns
     -------
@@ -160,8 +148,10 @@ def static_torque_contributions(robot: Paminsa, pose) -> dict[str, np.ndarray]:
     """
     poses, single = as_batch(pose, "pose")
     zeros = np.zeros_like(poses)
-    q, rates = closed_form_states(robot, poses, zeros, zeros, single)
-    m, ws = robot.model, robot._ws
+    ws = robot.default_workspace() if ws is None else ws
+    with worded_for(single):
+        s = route("closed_form").states(robot, poses, zeros, zeros, ws, working_mode=working_mode)
+    q, m = s.q, robot.model
     elements = mass_elements(robot)
     gz = robot.params.g
     b = np.empty((len(elements), poses.shape[0], robot.nv))
@@ -170,4 +160,4 @@ def static_torque_contributions(robot: Paminsa, pose) -> dict[str, np.ndarray]:
         for e, (_, joint, com, mass) in enumerate(elements):
             Jc = pin.getFrameJacobian(m, ws.data, joint, com, pin.LOCAL_WORLD_ALIGNED)
             b[e, i] = mass * gz * Jc[2]  # ∂(m g z_c)/∂q
-    return {name: like_input(rates.actuator_share(b[e]), single) for e, (name, *_) in enumerate(elements)}
+    return {name: like_input(s.actuator_efforts(b[e]), single) for e, (name, *_) in enumerate(elements)}

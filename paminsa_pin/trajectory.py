@@ -42,8 +42,8 @@ from pathlib import Path
 import numpy as np
 
 from ._arrays import as_single
-from .exceptions import SingularityError, WorkspaceError
-from .geometry import actuation_rates, leg_geometry
+from .exceptions import SingularityError, WorkingModeError, WorkspaceError
+from .geometry import actuation_rates, check_nominal
 from .parameters import PaminsaParameters
 
 __all__ = [
@@ -351,20 +351,26 @@ def _readonly(a: np.ndarray) -> np.ndarray:
     return a
 
 
-def _check_and_rates(params, traj_t, pose, pose_dot, pose_ddot, label):
+def _check_and_rates(params, traj_t, pose, pose_dot, pose_ddot, label, working_mode):
+    """Actuated rates of the samples; the first sample that cannot be assembled, is singular or,
+    unless ``working_mode="any"``, lies beyond the type-II singularity around H0 is an error
+    giving its time."""
     try:
-        return actuation_rates(params, pose, pose_dot, pose_ddot)
+        rates = actuation_rates(params, pose, pose_dot, pose_ddot)
+        check_nominal(params, pose, working_mode=working_mode)
+        return rates
     except (WorkspaceError, SingularityError) as exc:
         i = exc.index if exc.index is not None else 0
-        try:  # the same pose alone, for a message without the batch index
-            leg_geometry(params, pose[i : i + 1], single=True)
-            detail = str(exc)
-        except (WorkspaceError, SingularityError) as single:
-            detail = str(single)
+        detail = str(exc).replace(f" (sample {i})", "")
         where = f"at t = {traj_t[i]:.6g} s ({label} {i}, pose {np.round(pose[i], 6).tolist()})"
         if isinstance(exc, WorkspaceError):
             raise WorkspaceError(
                 f"trajectory leaves the workspace {where}: {detail}", leg=exc.leg, index=i
+            ) from exc
+        if isinstance(exc, WorkingModeError):
+            raise WorkingModeError(
+                f"trajectory crosses a type-II singularity into another working mode {where}: {detail}",
+                sign=exc.sign, pose=exc.pose, index=i,
             ) from exc
         raise SingularityError(
             f"trajectory reaches a singular pose {where}: {detail}", condition=exc.condition, index=i
@@ -373,7 +379,7 @@ def _check_and_rates(params, traj_t, pose, pose_dot, pose_ddot, label):
 
 # ---------------------------------------------------------------------------- builders
 def through(waypoints, params: PaminsaParameters | None = None, max_acceleration: float = 1.0,
-            rate: float = 1000.0, dwell=0.0) -> Trajectory:
+            rate: float = 1000.0, dwell=0.0, *, working_mode: str = "nominal") -> Trajectory:
     """Rest-to-rest trajectory through waypoints: one quintic segment between consecutive ones.
 
     Parameters
@@ -394,6 +400,9 @@ def through(waypoints, params: PaminsaParameters | None = None, max_acceleration
         Rest times, s (≥ 0): a number or M − 2 values apply at the intermediate waypoints; M
         values apply at every waypoint (the first one delays the departure, the last one rests
         at the end and lengthens the trajectory).
+    working_mode : {"nominal", "any"}
+        Refuse a motion that crosses the type-II singularity around H0 into another working
+        mode (:class:`~paminsa_pin.WorkingModeError` with the first crossing time), or accept it.
 
     Returns
     -------
@@ -406,8 +415,9 @@ def through(waypoints, params: PaminsaParameters | None = None, max_acceleration
     ValueError
         Malformed waypoints (shape, NaN/inf; the message names the waypoint), nonpositive
         ``max_acceleration`` or ``rate``, negative dwell, or nothing to do (no motion, no dwell).
-    WorkspaceError, SingularityError
-        If a sample cannot be assembled; the message gives the first bad sample's time.
+    WorkspaceError, SingularityError, WorkingModeError
+        If a sample cannot be assembled or leaves the nominal working mode; the message gives
+        the first bad sample's time.
     """
     params = PaminsaParameters.paper() if params is None else params
     if not isinstance(params, PaminsaParameters):
@@ -435,10 +445,10 @@ def through(waypoints, params: PaminsaParameters | None = None, max_acceleration
 
     t = sample_times(duration, rate)
     pose, pose_dot, pose_ddot = _evaluate(segments, w[0], t)
-    q_a, q_a_dot, q_a_ddot = _check_and_rates(params, t, pose, pose_dot, pose_ddot, "sample")
+    q_a, q_a_dot, q_a_ddot = _check_and_rates(params, t, pose, pose_dot, pose_ddot, "sample", working_mode)
     # the waypoints are exact rest points of the motion: check them too (they may fall between samples)
     zeros = np.zeros_like(w)
-    _check_and_rates(params, times, w, zeros, zeros, "waypoint")
+    _check_and_rates(params, times, w, zeros, zeros, "waypoint", working_mode)
     ro = _readonly
     return Trajectory(
         t=ro(t), pose=ro(pose), pose_dot=ro(pose_dot), pose_ddot=ro(pose_ddot),
@@ -449,7 +459,7 @@ def through(waypoints, params: PaminsaParameters | None = None, max_acceleration
 
 
 def paper_like(params: PaminsaParameters | None = None, start=None, end=None,
-               max_acceleration: float = 1.0, rate: float = 1000.0) -> Trajectory:
+               max_acceleration: float = 1.0, rate: float = 1000.0, *, working_mode: str = "nominal") -> Trajectory:
     """The paper-like test trajectory: one smooth rest-to-rest motion from ``start`` to ``end``.
 
     x, y, θ and z move simultaneously with the quintic law s(τ) = 10τ³ − 15τ⁴ + 6τ⁵, time-scaled
@@ -469,6 +479,8 @@ def paper_like(params: PaminsaParameters | None = None, start=None, end=None,
         Peak linear acceleration, m/s² (> 0).
     rate : float
         Sampling rate, Hz (> 0); both t = 0 and t = T are samples.
+    working_mode : {"nominal", "any"}
+        As :func:`through`.
 
     Returns
     -------
@@ -478,7 +490,8 @@ def paper_like(params: PaminsaParameters | None = None, start=None, end=None,
     b = as_single(DEFAULT_END if end is None else end, "end")
     if np.array_equal(a, b):
         raise ValueError(f"start and end are the same pose {a.tolist()}: no motion")
-    return through(np.stack([a, b]), params=params, max_acceleration=max_acceleration, rate=rate)
+    return through(np.stack([a, b]), params=params, max_acceleration=max_acceleration, rate=rate,
+                   working_mode=working_mode)
 
 
 # ---------------------------------------------------------------------------- files
@@ -531,7 +544,7 @@ def _read_toml(path: Path):
 
 
 def load_waypoints(path, params: PaminsaParameters | None = None, *, max_acceleration: float | None = None,
-                   rate: float | None = None, dwell=None) -> Trajectory:
+                   rate: float | None = None, dwell=None, working_mode: str = "nominal") -> Trajectory:
     """Read waypoints from a CSV or TOML file and build the trajectory with :func:`through`.
 
     CSV (``.csv``, or any other suffix): a header ``x,y,theta,z`` (m, m, rad, m), optionally a
@@ -572,4 +585,5 @@ def load_waypoints(path, params: PaminsaParameters | None = None, *, max_acceler
         max_acceleration=pick(max_acceleration, f_acc, 1.0),
         rate=pick(rate, f_rate, 1000.0),
         dwell=pick(dwell, f_dwell, 0.0),
+        working_mode=working_mode,
     )

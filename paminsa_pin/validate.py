@@ -33,7 +33,7 @@ from .closures import split_efforts
 from .dynamics import inverse_dynamics, mass_matrix, reduced_mass_matrix
 from .export import DEFAULT_SOLIMP, DEFAULT_TIMESTEP, build_mjcf, solver_parameters
 from .geometry import actuation_rates, wrap
-from .model import Paminsa
+from .robot import Paminsa
 from .trajectory import Trajectory, paper_like
 
 __all__ = [

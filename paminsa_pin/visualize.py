@@ -3,7 +3,7 @@
 :class:`Viewer` wraps :class:`pinocchio.visualize.MeshcatVisualizer` (meshcat 0.3.2) around a
 :class:`~paminsa_pin.model.Paminsa`::
 
-    from paminsa_pin.model import Paminsa
+    from paminsa_pin.robot import Paminsa
     from paminsa_pin.trajectory import paper_like
     from paminsa_pin.visualize import Viewer
 
@@ -61,7 +61,8 @@ import zmq
 from pinocchio.visualize import MeshcatVisualizer
 
 from ._arrays import as_batch, as_single
-from .model import NOMINAL_POSE, Paminsa
+from .geometry import NOMINAL_POSE
+from .robot import Paminsa
 from .trajectory import sample_times
 
 __all__ = [

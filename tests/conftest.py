@@ -18,7 +18,7 @@ from hypothesis import settings
 from hypothesis import strategies as st
 
 from paminsa_pin import geometry
-from paminsa_pin.model import Paminsa
+from paminsa_pin.robot import Paminsa
 from paminsa_pin.parameters import PaminsaParameters
 
 # CI runs the property tests on a fixed sequence of examples (reproducible failures); a developer's

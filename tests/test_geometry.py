@@ -159,12 +159,13 @@ def test_direct_geometry_second_mode_closes(robot, params, random_poses):
     checked = 0
     for i in np.flatnonzero(valid):
         try:
-            q = robot.configuration(second[i])
+            q = robot.configuration(second[i], working_mode="any")  # the second mode is another working mode
         except WorkspaceError:
             continue  # a valid horizontal solution whose pantographs cannot assemble
         checked += 1
         assert np.abs(closures.residual(robot, q)).max() <= 1e-12, f"pose {i}"
-        assert qa_error(geometry.inverse_geometry(params, second[i]), qa[i]).max() <= 1e-10, f"pose {i}"
+        back = geometry.inverse_geometry(params, second[i], working_mode="any")
+        assert qa_error(back, qa[i]).max() <= 1e-10, f"pose {i}"
     assert checked >= 300, f"only {checked} second modes could be checked"
 
 

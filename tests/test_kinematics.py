@@ -22,13 +22,13 @@ from conftest import (
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from paminsa_pin import closures, geometry, kinematics
+from paminsa_pin import closures, geometry, kinematics, routes
 from paminsa_pin.exceptions import ConvergenceError, PaminsaError, SingularityError, WorkspaceError
 
 THETA_SINGULAR = np.arccos(0.1 / 0.35)  # spec §4: type-II singularity at x = y = 0, 73.40°
 
 
-@pytest.fixture(scope="module", params=kinematics.METHODS)
+@pytest.fixture(scope="module", params=routes.METHODS)
 def states(robot, random_poses, request):
     """Consistent states of the random poses by either method (closed form, constraints)."""
     pd, pdd = random_rates(len(random_poses))
@@ -113,12 +113,12 @@ def test_forward_geometry_follows_second_mode(robot, params, random_poses):
         if not valid[i, m]:
             continue
         try:
-            robot.configuration(second)
+            robot.configuration(second, working_mode="any")  # the second mode is another working mode
             kinematics.check_regular(robot, second[None])
         except (WorkspaceError, SingularityError):
             continue
         start = second + rng.uniform(-1, 1, 4) * [1e-3, 1e-3, 5e-3, 1e-3]
-        out = robot.forward_geometry(qa[i], near=start)
+        out = robot.forward_geometry(qa[i], near=start, working_mode="any")
         assert angle_error(out, second).max() <= 1e-10, f"pose {i}: {out} is not the second mode {second}"
         followed += 1
     assert followed >= 300
@@ -185,7 +185,7 @@ def test_platform_velocity_and_acceleration(robot, states):
     assert worst_acc <= 1e-10
 
 
-@pytest.mark.parametrize("method", kinematics.METHODS)
+@pytest.mark.parametrize("method", routes.METHODS)
 def test_state_matches_finite_differences_of_configuration(robot, random_poses, method):
     # v = dq/dt along p(t) = p + t ṗ (+ t²/2 p̈): consistent with the closed-form configurations
     poses = random_poses[:50]

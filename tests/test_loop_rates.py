@@ -12,7 +12,7 @@ import pytest
 from conftest import pose_rates, random_rates, regular_pose
 from hypothesis import given, settings
 
-from paminsa_pin import closures, geometry, kinematics, trajectory
+from paminsa_pin import closures, geometry, kinematics, routes, trajectory
 from paminsa_pin.exceptions import SingularityError, WorkspaceError
 from paminsa_pin.loop_rates import SOURCES, loop_rates
 from paminsa_pin.statics import Payload
@@ -24,7 +24,7 @@ def _rel(a, b):
 
 def test_source_map_reproduces_the_configuration(robot, random_poses):
     """C maps the closed-form sources to every tree joint (q = C s up to constants and wraps)."""
-    C = robot._source_map
+    C = robot.source_map
     assert C.shape == (robot.nv, len(SOURCES))
     assert (np.abs(C).sum(axis=1) > 0).all()  # every joint moves with some source
     g = geometry.leg_geometry(robot.params, random_poses)
@@ -57,14 +57,16 @@ def test_E_spans_the_closures_null_space(robot, random_poses):
     assert worst <= 1e-12
 
 
-def test_actuator_share_is_virtual_work(robot, random_poses):
+@pytest.mark.parametrize("method", routes.METHODS)
+def test_actuator_efforts_are_virtual_work(robot, random_poses, method):
     """τ_a · q̇_a = b · v for any tree effort b: the map is the transpose of the velocity map."""
     pd, pdd = random_rates(len(random_poses), seed=11)
-    rates = loop_rates(robot, random_poses, pd, pdd)
+    s = routes.route(method).states(robot, random_poses, pd, pdd)
     b = np.random.default_rng(5).normal(size=(len(random_poses), robot.nv))
     _, qa_dot, _ = robot.actuated_rates(random_poses, pd, pdd)
-    power_a = np.einsum("ni,ni->n", rates.actuator_share(b), qa_dot)
-    power_tree = np.einsum("ni,ni->n", b, rates.v)
+    assert np.abs(np.einsum("nja,na->nj", s.E, qa_dot) - s.v).max() <= 1e-12  # v = E q̇_a
+    power_a = np.einsum("ni,ni->n", s.actuator_efforts(b), qa_dot)
+    power_tree = np.einsum("ni,ni->n", b, s.v)
     assert np.abs(power_a - power_tree).max() <= 1e-12 * np.abs(power_tree).max()
 
 
@@ -79,11 +81,11 @@ def test_states_agree_across_methods(robot, random_poses):
 
 def test_efforts_agree_across_methods(robot, params, random_poses):
     tr = trajectory.paper_like(params)
-    dyn = [robot.inverse_dynamics(tr.pose, tr.pose_dot, tr.pose_ddot, method=m) for m in kinematics.METHODS]
+    dyn = [robot.inverse_dynamics(tr.pose, tr.pose_dot, tr.pose_ddot, method=m) for m in routes.METHODS]
     assert _rel(dyn[0], dyn[1]) <= 1e-13
     load = Payload(mass=1.5, offset=(0.02, -0.01, 0.05), wrench=(3.0, -2.0, 5.0, 0.4, -0.3, 0.7))
     for payload in (None, load):
-        st = [robot.static_torques(random_poses, payload=payload, method=m) for m in kinematics.METHODS]
+        st = [robot.static_torques(random_poses, payload=payload, method=m) for m in routes.METHODS]
         assert _rel(st[0], st[1]) <= 1e-12
 
 
@@ -100,7 +102,7 @@ def test_methods_agree_at_any_regular_state(robot, pose, pose_dot, pose_ddot):
     assert np.abs(tau - ref).max() <= 1e-11 * max(1.0, np.abs(ref).max())
 
 
-@pytest.mark.parametrize("method", kinematics.METHODS)
+@pytest.mark.parametrize("method", routes.METHODS)
 def test_single_equals_batch(robot, random_poses, method):
     pd, pdd = random_rates(5, seed=2)
     batch = robot.inverse_dynamics(random_poses[:5], pd, pdd, method=method)

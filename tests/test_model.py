@@ -12,7 +12,8 @@ from conftest import H0, POSE_RATES, S
 from paminsa_pin import closures, geometry
 from paminsa_pin.description import MOTOR_JOINTS, link_inertials
 from paminsa_pin.dynamics import mass_matrix
-from paminsa_pin.model import NOMINAL_POSE, Paminsa, load
+from paminsa_pin.geometry import NOMINAL_POSE
+from paminsa_pin.robot import Paminsa, load
 
 LEGS = (1, 2, 3)
 
@@ -303,7 +304,7 @@ def test_independent_rows(robot, random_poses):
     pas = robot.passive_v
     worst_sv = np.inf
     for q in robot.configuration(random_poses):
-        rows = robot.rows_for(q)
+        rows = robot.row_sets.rows_for(q)
         assert len(rows) == 20 and len(set(rows.tolist())) == 20 and rows.min() >= 0 and rows.max() < 33
         J = closures.closure_jacobian(robot, q)
         worst_sv = min(worst_sv, np.linalg.svd(J[rows][:, pas], compute_uv=False)[-1])
@@ -316,7 +317,7 @@ def test_independent_rows(robot, random_poses):
 
 
 def test_both_row_sets_are_used(robot, random_poses):
-    seen = {tuple(robot.rows_for(q)) for q in robot.configuration(random_poses)}
+    seen = {tuple(robot.row_sets.rows_for(q)) for q in robot.configuration(random_poses)}
     assert len(seen) == 2
 
 

@@ -181,7 +181,7 @@ def test_comparison_figure(tmp_path, id_comparison, replay, pin_comparison):
 def test_counterweighted_machine_exports(robot):
     """Another parameter set (B8 counterweights: extra mass on B8 beyond joint 8) exports with
     the same mass matrix too."""
-    from paminsa_pin.model import Paminsa
+    from paminsa_pin.robot import Paminsa
     from paminsa_pin.parameters import Counterweight
 
     params = robot.params.replace(counterweights=(Counterweight("B8", 3.0, 0.13),) * 3)

@@ -13,7 +13,7 @@ import time
 import numpy as np
 import pytest
 
-from paminsa_pin.model import NOMINAL_POSE
+from paminsa_pin.geometry import NOMINAL_POSE
 from paminsa_pin.trajectory import paper_like
 from paminsa_pin.visualize import PLATFORM_RGBA, Viewer, effort_colors
 

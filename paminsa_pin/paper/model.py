@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import geometry
-from .._arrays import as_batch, broadcast_rates, like_input
+from .._arrays import as_batch, broadcast_rates, like_input, worded_for
 from ..exceptions import SingularityError
 from ..parameters import PaminsaParameters
 from . import _generated as gen
@@ -123,7 +123,8 @@ class PaperModel:
         n = poses.shape[0]
         pd = broadcast_rates(pose_dot, n, "pose_dot", single)
         pdd = broadcast_rates(pose_ddot, n, "pose_ddot", single)
-        qa, qad, qadd = geometry.actuation_rates(self.params, poses, pd, pdd, single=single)
+        with worded_for(single):
+            qa, qad, qadd = geometry.actuation_rates(self.params, poses, pd, pdd)
         return poses, pd, pdd, qa, qad, qadd, single
 
     # ------------------------------------------------------------------ energies
@@ -133,7 +134,8 @@ class PaperModel:
         pose (x, y, θ, z) in (m, m, rad, m), shape (4,) or (N, 4); returns () or (N,).
         """
         poses, single = as_batch(pose, "pose")
-        g = geometry.leg_geometry(self.params, poses, single=single)
+        with worded_for(single):
+            g = geometry.leg_geometry(self.params, poses)
         q = self._rows(poses, np.column_stack([g.theta, g.Z]))
         V = self._legs(gen.leg_potential, (q,))[0].sum(axis=0)
         V = V + gen.platform_energy(q[:4], (0.0,) * 4, self._plat)[1][0]
@@ -160,7 +162,8 @@ class PaperModel:
         pose shape (4,) or (N, 4); returns (4,) or (N, 4).
         """
         poses, single = as_batch(pose, "pose")
-        g = geometry.leg_geometry(self.params, poses, single=single)
+        with worded_for(single):
+            g = geometry.leg_geometry(self.params, poses)
         n = poses.shape[0]
         q = self._rows(poses, np.column_stack([g.theta, g.Z]))
         dV = self._legs(gen.leg_potential_gradient, (q,))
@@ -169,7 +172,8 @@ class PaperModel:
         grad_a = np.column_stack([dV[4].T, dV[5].sum(axis=0)])  # ∂V/∂q_a at fixed pose
         Ja = geometry.actuation_jacobian(self.params, poses)
         grad = grad_p + np.einsum("nij,ni->nj", Ja, grad_a)  # gradient of V(p) on the loop
-        return like_input(_solve(Ja.transpose(0, 2, 1), grad, single), single)
+        with worded_for(single):
+            return like_input(_solve(Ja.transpose(0, 2, 1), grad), single)
 
     # ------------------------------------------------------------------ dynamics
     def _lagrange(self, pose, pose_dot, pose_ddot):
@@ -196,7 +200,8 @@ class PaperModel:
         A[3, 7] = A4[5]
         # λ from the pose equations (Q_x = Q_y = Q_θ = Q_z = 0): Σ_i λ_i A_ij = E_j, then
         # eqs. (18)-(21): Q_j = E_j − Σ_i λ_i A_ij for the actuated q_j
-        lam = _solve(A[:, :4].transpose(2, 1, 0), E[:4].T, single)
+        with worded_for(single):
+            lam = _solve(A[:, :4].transpose(2, 1, 0), E[:4].T)
         Q = E[4:].T - np.einsum("ijn,ni->nj", A[:, 4:], lam)
         return (poses, pd, pdd, qa, qad, qadd), E, A, lam, Q
 
@@ -221,7 +226,7 @@ class PaperModel:
         return like_input(self._lagrange(pose, pose_dot, pose_ddot)[4], single)
 
 
-def _solve(M: np.ndarray, b: np.ndarray, single: bool) -> np.ndarray:
+def _solve(M: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Batched solve of M x = b, (N, 4, 4) and (N, 4); singular → SingularityError."""
     try:
         x = np.linalg.solve(M, b[..., None])[..., 0]
@@ -230,8 +235,7 @@ def _solve(M: np.ndarray, b: np.ndarray, single: bool) -> np.ndarray:
     if x is None or not np.isfinite(x).all():
         cond = np.linalg.cond(M)
         i = int(np.argmax(cond))
-        where = "" if single else f" (sample {i})"
         raise SingularityError(
-            f"singular pose{where}: the closure Jacobian is singular (condition number {cond[i]:.3g}); "
+            f"singular pose (sample {i}): the closure Jacobian is singular (condition number {cond[i]:.3g}); "
             f"type-II singularity of the platform", condition=float(cond[i]), index=i)
     return x

@@ -1,0 +1,230 @@
+"""The loop routes: consistent tree states on the closed loop and the actuation map, one interface.
+
+A route turns platform poses and rates into a :class:`LoopState`: the tree state (q, v, a) with
+J v = 0 and J a + γ = 0 on every closure row, and the actuation map E = ∂q/∂q_a, whose transpose
+projects any tree effort b (gravity terms, RNEA) onto the actuators, τ_a = Eᵀ b (virtual work:
+the paper's Jacobian-transpose maps, eqs. (1)–(3)). Two routes are registered in :data:`ROUTES`
+under the ``method=`` names of the public functions:
+
+- ``"closed_form"`` (:class:`ClosedFormRoute`): every tree joint is a closed-form function of
+  the pose; K = ∂q/∂p is written out (:mod:`paminsa_pin.loop_rates`), v = K ṗ,
+  a = K p̈ + K̇ ṗ, E = K J_a⁻¹, vectorized over the batch;
+- ``"constraints"`` (:class:`ConstraintRoute`): Pinocchio's closure Jacobian and drift on the
+  20 independent rows, per sample: E_p = −J_p⁻¹ J_a, v_p = E_p q̇_a, a_p = −J_p⁻¹ (J_a q̈_a + γ).
+
+The two agree to round-off. Adding a route means adding one class with a ``states`` method
+and registering it.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, ClassVar
+
+import numpy as np
+import pinocchio as pin
+from scipy.linalg.lapack import dgetrf, dgetrs
+
+from . import closures
+from ._arrays import as_batch, broadcast_rates, like_input, worded_for
+from .exceptions import SingularityError
+from .geometry import actuation_jacobian, actuation_rates, check_nominal, leg_geometry
+from .kinematics import check_regular, tree_configurations
+from .loop_rates import loop_rates
+
+if TYPE_CHECKING:
+    from .model import PaminsaModel, Workspace
+
+
+@dataclass(frozen=True)
+class LoopState:
+    """Consistent tree states of N samples and their actuation map.
+
+    Attributes
+    ----------
+    q : numpy.ndarray, shape (N, nq)
+        Tree configurations on the closed loop (rad, m).
+    v, a : numpy.ndarray, shape (N, nv)
+        Tree velocities (rad/s, m/s) and accelerations (rad/s², m/s²), J v = 0, J a + γ = 0.
+    E : numpy.ndarray, shape (N, nv, 4)
+        E = ∂q/∂q_a: v = E q̇_a on the loop (rad/rad, m/m, rad/m, m/rad by joint type).
+    """
+
+    q: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    E: np.ndarray
+
+    def actuator_efforts(self, b: np.ndarray) -> np.ndarray:
+        """τ_a = Eᵀ b (N, 4): the actuators' share of tree efforts b (N, nv) (N·m, N per joint).
+
+        Units: N·m for M1–M3, N for M4. Virtual work: the tree effort b along the loop's motion
+        does the work of τ_a along q̇_a. einsum (not BLAS) sums each sample alike in any batch.
+        """
+        return np.einsum("nja,nj->na", self.E, b)
+
+
+def check_poses(robot: PaminsaModel, poses: np.ndarray, J_a: np.ndarray, working_mode: str) -> None:
+    """Refuse singular poses and, unless ``working_mode="any"``, poses outside the nominal mode.
+
+    ``J_a`` (N, 4, 4) is the poses' actuation Jacobian ∂q_a/∂p.
+    """
+    check_regular(robot, poses, J_a)
+    check_nominal(robot.params, poses, J_a, working_mode)
+
+
+class LoopRoute(ABC):
+    """One way of obtaining the consistent state and the actuation map of checked poses."""
+
+    #: the ``method=`` name of the route
+    name: ClassVar[str]
+
+    @abstractmethod
+    def states(self, robot: PaminsaModel, poses: np.ndarray, pose_dot: np.ndarray, pose_ddot: np.ndarray,
+               ws: Workspace | None = None, *, working_mode: str = "nominal") -> LoopState:
+        """The :class:`LoopState` of poses (N, 4) with rates (N, 4) (m, rad and their rates).
+
+        Raises :class:`~paminsa_pin.WorkspaceError`, :class:`~paminsa_pin.SingularityError` or
+        :class:`~paminsa_pin.WorkingModeError` (naming the first bad sample) before any work.
+        """
+
+
+class ClosedFormRoute(LoopRoute):
+    """E = K J_a⁻¹ and the rates from the differentiated closed form, vectorized."""
+
+    name = "closed_form"
+
+    def states(self, robot, poses, pose_dot, pose_ddot, ws=None, *, working_mode="nominal"):
+        g = leg_geometry(robot.params, poses)  # raises first for unassemblable poses
+        rates = loop_rates(robot, poses, pose_dot, pose_ddot, g=g)
+        check_poses(robot, poses, rates.J_a, working_mode)
+        q = tree_configurations(robot, poses, g)
+        E = np.matmul(rates.K, _inverse(rates.J_a, poses))
+        E[:, robot.actuated_v] = np.eye(4)  # ∂q_a/∂q_a, exactly (K J_a⁻¹ gives it to round-off)
+        return LoopState(q, rates.v, rates.a, E)
+
+
+class ConstraintRoute(LoopRoute):
+    """E, v and a from Pinocchio's closure Jacobians and drifts on the independent rows.
+
+    Per sample: one ``computeJointJacobians`` and closure evaluation give J; the LU of its
+    passive block J_p gives E_p = −J_p⁻¹ J_a and v; one ``forwardKinematics(q, v, (q̈_a, 0))``
+    and closure evaluation give the closures' acceleration error there, J_a q̈_a + γ, and a_p.
+    """
+
+    name = "constraints"
+
+    def states(self, robot, poses, pose_dot, pose_ddot, ws=None, *, working_mode="nominal"):
+        q = tree_configurations(robot, poses)  # raises first for unassemblable poses
+        check_poses(robot, poses, actuation_jacobian(robot.params, poses), working_mode)
+        _, qa_d, qa_dd = actuation_rates(robot.params, poses, pose_dot, pose_ddot)
+        ws = robot.default_workspace() if ws is None else ws
+        m, d, rs = robot.model, ws.data, robot.row_sets
+        act, pas = robot.actuated_v, robot.passive_v
+        first = rs.first(q)
+        calcs = [(cm.calc, cd) for cm, cd in zip(robot.constraint_models, ws.constraint_datas)]
+        accel_error = np.empty((len(calcs), 3))
+        n, nv = poses.shape[0], robot.nv
+        V, A, E = np.zeros((n, nv)), np.zeros((n, nv)), np.zeros((n, nv, 4))
+        V[:, act], A[:, act] = qa_d, qa_dd
+        for i in range(n):
+            k = 0 if first[i] else 1
+            lu, piv, J_a = _factor(robot, q[i], k, ws, poses[i], i)
+            E[i] = _map(robot, lu, piv, J_a)
+            V[i, pas] = E[i, pas] @ qa_d[i]
+            pin.forwardKinematics(m, d, q[i], V[i], A[i])  # A[i] = (q̈_a, 0): the error is J_a q̈_a + γ
+            for j, (calc, cd) in enumerate(calcs):
+                calc(m, d, cd)
+                accel_error[j] = cd.constraint_acceleration_error
+            A[i, pas] = -dgetrs(lu, piv, accel_error.ravel()[rs.sets[k]])[0]
+        return LoopState(q, V, A, E)
+
+
+#: the registered routes, by ``method=`` name
+ROUTES: dict[str, LoopRoute] = {r.name: r for r in (ClosedFormRoute(), ConstraintRoute())}
+#: the ``method=`` names
+METHODS = tuple(ROUTES)
+
+
+def route(method: str) -> LoopRoute:
+    """The route registered as ``method``; ``ValueError`` naming the known ones otherwise."""
+    try:
+        return ROUTES[method]
+    except (KeyError, TypeError):
+        raise ValueError(f"method must be one of {METHODS}, got {method!r}") from None
+
+
+def state(robot: PaminsaModel, pose, pose_dot=None, pose_ddot=None, ws: Workspace | None = None, *,
+          method: str = "closed_form", working_mode: str = "nominal"):
+    """Consistent tree state (q, v, a) on the closed loop.
+
+    Parameters
+    ----------
+    pose, pose_dot, pose_ddot : array_like, shape (4,) or (N, 4)
+        Platform pose (m, m, rad, m) and its first and second time derivatives (per s, per s²);
+        rates default to zero.
+    ws : Workspace, optional
+        Buffers to use (default: the calling thread's own).
+    method : {"closed_form", "constraints"}
+        The loop route (:data:`ROUTES`); the two agree to round-off.
+    working_mode : {"nominal", "any"}
+        Refuse poses outside the nominal working mode, or accept any.
+
+    Returns
+    -------
+    (q, v, a) : numpy.ndarray, each (nq,) or (N, nq)
+        With J v = 0 and J a + γ(q, v) = 0 for every closure row.
+    """
+    poses, single = as_batch(pose, "pose")
+    n = poses.shape[0]
+    pd = broadcast_rates(pose_dot, n, "pose_dot", single)
+    pdd = broadcast_rates(pose_ddot, n, "pose_ddot", single)
+    loop = route(method)
+    with worded_for(single):
+        s = loop.states(robot, poses, pd, pdd, ws, working_mode=working_mode)
+    return like_input(s.q, single), like_input(s.v, single), like_input(s.a, single)
+
+
+def _inverse(J_a: np.ndarray, poses: np.ndarray) -> np.ndarray:
+    """J_a⁻¹ (N, 4, 4); a singular J_a is a :class:`SingularityError` naming the sample."""
+    try:
+        return np.linalg.inv(J_a)
+    except np.linalg.LinAlgError:
+        i = int(np.argmin(np.abs(np.linalg.det(J_a))))
+        raise SingularityError(f"singular actuation Jacobian (sample {i}) at pose {poses[i].tolist()}",
+                               index=i) from None
+
+
+def actuation_map_at(robot: PaminsaModel, q: np.ndarray, ws: Workspace | None = None) -> np.ndarray:
+    """E = ∂q/∂q_a (nv, 4) at one tree configuration q (nq,), from the closure Jacobian there.
+
+    The constraint route's map (rows of the actuated joints the identity, passive rows
+    −J_p⁻¹ J_a on the independent rows); it is defined off the loop manifold too (an
+    integrator's stages), where the closed form is not.
+    """
+    ws = robot.default_workspace() if ws is None else ws
+    return _map(robot, *_factor(robot, q, robot.row_sets.index_for(q), ws, q, 0))
+
+
+def _factor(robot: PaminsaModel, q: np.ndarray, k: int, ws: Workspace, where: np.ndarray, i: int):
+    """LU factors of J_p and the block J_a of the independent rows of set k at q: (lu, piv, J_a).
+
+    An exactly singular J_p is a :class:`SingularityError` naming sample ``i`` and ``where``.
+    """
+    rs, npas = robot.row_sets, len(robot.passive_v)
+    J = closures.closure_jacobian(robot, q, ws).take(rs.takers[k]).reshape(npas, robot.nv)
+    lu, piv, info = dgetrf(J[:, :npas])
+    if info != 0:
+        raise SingularityError(
+            f"singular closure Jacobian (sample {i}) at {where.tolist()}: the passive block of the "
+            f"independent closure rows has no LU factorisation (LAPACK getrf info {info})", index=i)
+    return lu, piv, J[:, npas:]
+
+
+def _map(robot: PaminsaModel, lu: np.ndarray, piv: np.ndarray, J_a: np.ndarray) -> np.ndarray:
+    """E (nv, 4): the identity on the actuated rows, E_p = −J_p⁻¹ J_a (LU of J_p) on the passive ones."""
+    E = np.zeros((robot.nv, 4))
+    E[robot.actuated_v] = np.eye(4)
+    E[robot.passive_v] = -dgetrs(lu, piv, J_a)[0]
+    return E
