@@ -25,7 +25,7 @@ import pytest
 import paminsa_pin as pp
 from paminsa_pin import study
 from paminsa_pin.exceptions import ParameterError
-from paminsa_pin.geometry import REGULAR_REGION
+from paminsa_pin.geometry import REGULAR_REGION, regular_mask
 from paminsa_pin.study import runner
 from paminsa_pin.study.boundary import singularity_free_radius
 from paminsa_pin.study.config import load_study
@@ -190,8 +190,6 @@ def test_singularity_free_radius_is_the_fig3_boundary():
     X, Y = np.meshgrid(tmap.x, tmap.y)
     h = tmap.x[1] - tmap.x[0]
     assert abs(np.hypot(X, Y)[~tmap.valid].min() - r) < h  # the nearest invalid grid pose
-    from paminsa_pin.study._pending import regular_mask
-
     phi = np.linspace(0, 2 * np.pi, 7200, endpoint=False)
     for radius, inside in ((r * (1 - 1e-6), True), (r + 1e-6, False)):
         poses = np.column_stack([radius * np.cos(phi), radius * np.sin(phi), np.full(phi.size, np.pi / 3),
@@ -207,7 +205,8 @@ def test_invalid_and_unassemblable_rows(serial):
     assert invalid["error"] == "magnification k must be > 1, got k = 0.9"
     failed = serial[serial["l_B4"] == 0.2].iloc[0]
     assert failed["status"] == "failed"
-    assert failed["error"].startswith("WorkspaceError: pose outside the workspace: leg 1 cannot assemble")
+    assert failed["error"].startswith("WorkspaceError: pose outside the workspace")
+    assert "leg 1 cannot assemble, |P8P5| = 0.463553 m" in failed["error"]
     for row in (invalid, failed):
         assert all(row[m] is pd.NA for m in study.METRICS if m != "evaluation_s")
     assert (serial["status"] == "ok").sum() == 6 and len(by_status) == 8
@@ -269,7 +268,12 @@ def test_resume_after_kill_evaluates_only_the_missing(designs, serial, tmp_path,
     assert 3 <= len(done) < len(designs)
     calls: list[int] = []
     evaluate_chunk = runner.evaluate_chunk
-    monkeypatch.setattr(runner, "evaluate_chunk", lambda chunk, *a: calls.append(len(chunk)) or evaluate_chunk(chunk, *a))
+
+    def counted(chunk, *args):
+        calls.append(len(chunk))
+        return evaluate_chunk(chunk, *args)
+
+    monkeypatch.setattr(runner, "evaluate_chunk", counted)
     table = study.run(designs, scheduler="serial", out=out, poses=POSES, progress=False)
     assert sum(calls) == table.attrs["evaluated"] == len(designs) - len(done)
     same(table, serial)
@@ -296,10 +300,10 @@ def test_cli_on_a_dask_scheduler_and_two_workers(study_file, serial, tmp_path):
             time.sleep(0.1)
         address = json.loads(sched_file.read_text())["address"]
         assert address.startswith("tcp://127.0.0.1:")
-        for _ in range(2):
-            started.append(subprocess.Popen([str(BIN / "dask"), "worker", address, "--nthreads", "1",
-                                             "--no-nanny", "--host", "127.0.0.1", "--no-dashboard"], env=ENV,
-                                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        worker = [str(BIN / "dask"), "worker", address, "--nthreads", "1", "--no-nanny", "--host", "127.0.0.1",
+                  "--no-dashboard"]
+        started += [subprocess.Popen(worker, env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                    for _ in range(2)]
         with Client(address) as c:
             c.wait_for_workers(2, timeout=60)
         out = tmp_path / "results.parquet"

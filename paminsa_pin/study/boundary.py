@@ -14,8 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..geometry import regular_mask
 from ..parameters import PaminsaParameters
-from ._pending import regular_mask
 
 _BLOCK = 32  # radii marched at once along every ray still inside
 _REFINE = 65  # rays between the neighbours of the best one

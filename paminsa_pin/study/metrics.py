@@ -10,12 +10,11 @@ import numpy as np
 
 from .. import trajectory
 from ..exceptions import ParameterError, WorkspaceError
-from ..geometry import REGULAR_REGION
-from ..model import NOMINAL_POSE, Paminsa
+from ..geometry import NOMINAL_POSE, REGULAR_REGION, regular_mask
 from ..paper.coefficients import balancing_mass
 from ..parameters import PaminsaParameters
+from ..robot import Paminsa
 from . import design as _design
-from ._pending import regular_mask
 from .boundary import singularity_free_radius
 
 #: the plane of the paper's Fig. 3, where ``singularity_free_radius`` is measured: θ (rad), z (m)
@@ -136,7 +135,7 @@ def evaluate(design: dict, base: PaminsaParameters | None = None, *, poses: Pose
     else:
         try:
             row.update(_metrics(_design.balanced(design, params), poses.poses()))
-        except Exception as exc:  # noqa: BLE001 - the study goes on; the row says what raised
+        except Exception as exc:
             row.update(status="failed", error=f"{type(exc).__name__}: {exc}")
     if row["status"] != "ok":
         row.update(dict.fromkeys(METRICS))

@@ -75,7 +75,8 @@ def _groups(table: pd.DataFrame):
 
 
 def scatter_matrix_figure(table: pd.DataFrame, columns=None) -> Figure:
-    """Pairwise scatter plots of the ok designs (histograms on the diagonal), coloured by balancing option."""
+    """Pairwise scatter plots of the ok designs (lower triangle; histograms on the diagonal), coloured by
+    balancing option."""
     ok = table[table["status"] == "ok"]
     columns = list(columns or [c for c in variables(table) if c != BALANCE] + list(SCATTER))
     n = len(columns)
@@ -85,6 +86,9 @@ def scatter_matrix_figure(table: pd.DataFrame, columns=None) -> Figure:
     for i, ci in enumerate(columns):
         for j, cj in enumerate(columns):
             ax = axes[i, j]
+            if j > i:  # a corner plot: the lower triangle holds every pair once
+                ax.set_visible(False)
+                continue
             if i == j:
                 edges = np.histogram_bin_edges(ok[ci].to_numpy(float), bins=15)
                 ax.hist([ok.loc[rows, ci].to_numpy(float) for _, rows in groups], bins=edges, stacked=True,
@@ -99,7 +103,7 @@ def scatter_matrix_figure(table: pd.DataFrame, columns=None) -> Figure:
                 ax.set_ylabel(label(ci), fontsize=7)
             ax.tick_params(labelsize=6)
     if len(groups) > 1:
-        axes[0, 0].legend(fontsize=7, title=BALANCE, title_fontsize=7)
+        fig.legend(*axes[1, 0].get_legend_handles_labels(), loc="upper right", title=BALANCE)
     fig.suptitle(f"{len(ok)} evaluated designs")
     return fig
 
