@@ -355,63 +355,16 @@ def mujoco_replay(robot: Paminsa, traj: Trajectory, duration: float = 2.0, *,
     m.eq_solimp[:] = solimp
     m.eq_active0[:] = 1
     try:
-        return _replay(robot, traj, mj, duration, timestep, feedback, bandwidth, damping_ratio, solref,
-                       solimp, t_start)
+        n = int(round(duration / timestep))
+        t = np.arange(n + 1) * timestep
+        pose, pd_, pdd = traj.at(t)
+        qa_ref, qad_ref, _ = actuation_rates(robot.params, pose, pd_, pdd)  # the reference at the step times
+        Kp, Kd = _replay_gains(robot, traj, feedback, bandwidth, damping_ratio)
+        qa, ctrl, viol = _run_steps(mj, _feedforward(robot, traj, t, timestep), qa_ref, qad_ref, (Kp, Kd),
+                                    robot.state(*traj.at(0.0))[:2])
     finally:  # leave a shared machine as it was
         m.opt.timestep, m.opt.integrator = saved[0], saved[1]
         m.eq_solref[:], m.eq_solimp[:], m.eq_active0[:] = saved[2], saved[3], saved[4]
-
-
-def _replay(robot, traj, mj, duration, timestep, feedback, bandwidth, damping_ratio, solref, solimp, t_start):
-
-    mujoco = _mujoco()
-    m, d = mj.model, mj.data
-    n = int(round(duration / timestep))
-    t = np.arange(n + 1) * timestep
-    # feedforward at mid-steps; after the end of the motion the holding efforts are constant
-    tm = t[:-1] + 0.5 * timestep
-    moving = tm < traj.duration
-    ff = np.empty((n, 4))
-    pose, pd_, pdd = traj.at(tm[moving])
-    if moving.any():
-        ff[moving] = inverse_dynamics(robot, pose, pd_, pdd)
-    if (~moving).any():
-        pose_end, _, _ = traj.at(traj.duration + 1.0)
-        ff[~moving] = inverse_dynamics(robot, pose_end)
-    # reference at the step times
-    pose, pd_, pdd = traj.at(t)
-    qa_ref, qad_ref, _ = actuation_rates(robot.params, pose, pd_, pdd)
-
-    q0, v0, _ = robot.state(*traj.at(0.0))
-    if feedback == "pd":
-        Mr = reduced_mass_matrix(robot, q0)
-        Kp, Kd = bandwidth**2 * Mr, 2.0 * damping_ratio * bandwidth * Mr
-    else:
-        Kp = Kd = np.zeros((4, 4))
-
-    mujoco.mj_resetData(m, d)
-    mj.set_state(q0, v0)
-    d.time = 0.0
-    mujoco.mj_forward(m, d)
-    qa = np.empty((n + 1, 4))
-    ctrl = np.zeros((n + 1, 4))
-    viol = 0.0
-    qadr, act = mj.actuated_qpos, mj.actuated_dof
-    for k in range(n):
-        qk = d.qpos[qadr]
-        qa[k] = qk
-        e = qa_ref[k] - qk
-        e[:3] = wrap(e[:3])
-        u = ff[k] + Kp @ e + Kd @ (qad_ref[k] - d.qvel[act])
-        ctrl[k] = u
-        d.ctrl[:] = u
-        mujoco.mj_step(m, d)
-        if d.nefc:
-            viol = max(viol, float(np.max(np.abs(d.efc_pos[: d.nefc]))))
-        if not np.all(np.isfinite(d.qpos)):
-            raise FloatingPointError(f"MuJoCo replay diverged at t = {d.time:.4g} s")
-    qa[n] = d.qpos[qadr]
-    ctrl[n] = ctrl[n - 1]
     err = qa - qa_ref
     err[:, :3] = wrap(err[:, :3])
     err = np.abs(err)
@@ -420,6 +373,59 @@ def _replay(robot, traj, mj, duration, timestep, feedback, bandwidth, damping_ra
         gains=(Kp, Kd), closure_violation=viol, timestep=timestep, solref=tuple(float(s) for s in solref),
         solimp=tuple(float(s) for s in solimp), seconds=time.perf_counter() - t_start,
     )
+
+
+def _feedforward(robot: Paminsa, traj: Trajectory, t: np.ndarray, timestep: float) -> np.ndarray:
+    """Our efforts (n, 4) at the mid-steps t_k + h/2; after the motion, the final holding efforts."""
+    tm = t[:-1] + 0.5 * timestep
+    moving = tm < traj.duration
+    ff = np.empty((tm.size, 4))
+    if moving.any():
+        ff[moving] = inverse_dynamics(robot, *traj.at(tm[moving]))
+    if (~moving).any():
+        ff[~moving] = inverse_dynamics(robot, traj.at(traj.duration + 1.0)[0])
+    return ff
+
+
+def _replay_gains(robot: Paminsa, traj: Trajectory, feedback: str, bandwidth: float, damping_ratio: float):
+    """(K_p, K_d) (4, 4) of the replay's PD loop: ω² M_r and 2ζω M_r, or zeros without feedback."""
+    if feedback != "pd":
+        return np.zeros((4, 4)), np.zeros((4, 4))
+    Mr = reduced_mass_matrix(robot, robot.state(*traj.at(0.0))[0])
+    return bandwidth**2 * Mr, 2.0 * damping_ratio * bandwidth * Mr
+
+
+def _run_steps(mj: MujocoMachine, ff, qa_ref, qad_ref, gains, initial_state):
+    """Step MuJoCo from ``initial_state`` (q, v) with ctrl = τ_ff + K_p e + K_d ė held over each step.
+
+    Returns the actuated coordinates (n + 1, 4), the controls (n + 1, 4) and the largest
+    equality violation seen (m).
+    """
+    mujoco = _mujoco()
+    m, d = mj.model, mj.data
+    Kp, Kd = gains
+    n = ff.shape[0]
+    mujoco.mj_resetData(m, d)
+    mj.set_state(*initial_state)
+    d.time = 0.0
+    mujoco.mj_forward(m, d)
+    qa, ctrl = np.empty((n + 1, 4)), np.zeros((n + 1, 4))
+    viol = 0.0
+    qadr, act = mj.actuated_qpos, mj.actuated_dof
+    for k in range(n):
+        qk = d.qpos[qadr]
+        qa[k] = qk
+        e = qa_ref[k] - qk
+        e[:3] = wrap(e[:3])
+        ctrl[k] = d.ctrl[:] = ff[k] + Kp @ e + Kd @ (qad_ref[k] - d.qvel[act])
+        mujoco.mj_step(m, d)
+        if d.nefc:
+            viol = max(viol, float(np.max(np.abs(d.efc_pos[: d.nefc]))))
+        if not np.all(np.isfinite(d.qpos)):
+            raise FloatingPointError(f"MuJoCo replay diverged at t = {d.time:.4g} s")
+    qa[n] = d.qpos[qadr]
+    ctrl[n] = ctrl[n - 1]
+    return qa, ctrl, viol
 
 
 # ---------------------------------------------------------------------------- 3. MJCF into Pinocchio

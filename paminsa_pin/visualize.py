@@ -354,48 +354,36 @@ class Viewer:
             (:attr:`animation_duration`; :attr:`animation_times` holds the key times).
         """
         self._check_open()
-        t = np.asarray(getattr(trajectory, "t", None), dtype=float)
-        poses, _ = as_batch(getattr(trajectory, "pose", None), "trajectory.pose")
-        if t.ndim != 1 or t.shape[0] != poses.shape[0]:
-            raise ValueError(f"trajectory.t must have shape ({poses.shape[0]},), got {t.shape}")
-        if not np.all(np.isfinite(t)) or t[0] < 0 or (t.size > 1 and np.any(np.diff(t) <= 0)):
-            raise ValueError("trajectory.t must be finite, ≥ 0 and strictly increasing (s)")
-        n = t.size
-        rate = getattr(trajectory, "rate", None)
-        if rate is None:
-            rate = (n - 1) / (t[-1] - t[0]) if n > 1 else 30.0
-        rate = float(rate)
-        if fps is None:
-            fps = min(rate, 30.0)
-        if isinstance(fps, bool) or not (isinstance(fps, (int, float)) and math.isfinite(fps) and fps > 0):
-            raise ValueError(f"fps must be a finite number > 0 (Hz), got {fps!r}")
-        if not isinstance(repetitions, int) or isinstance(repetitions, bool) or repetitions < 1:
-            raise ValueError(f"repetitions must be an integer ≥ 1, got {repetitions!r}")
-        fps = float(fps)
+        t, poses, fps = _timing(trajectory, fps, repetitions)
+        tau = self._efforts(trajectory, poses, efforts)
+        times, frame_poses, frame_tau = _frames(t, poses, tau, fps, getattr(trajectory, "rate", None))
+        anim = meshcat.animation.Animation(default_framerate=fps)
+        track = _track_writer(self.vis, anim, times * fps, fps)
+        carriage = self._pose_tracks(track, self.robot.configuration(frame_poses).reshape(-1, self.robot.nq))
+        self._effort_tracks(track, tau, frame_tau, carriage)
+        self._send(anim, repetitions)
+        self.animation = anim
+        self.animation_times = np.asarray(times, dtype=float)
+        return anim
 
-        tau = None
+    def _efforts(self, trajectory, poses: np.ndarray, efforts) -> np.ndarray | None:
+        """The efforts (N, 4) to show (N·m, N): given, computed by inverse dynamics (True), or none."""
+        n = poses.shape[0]
         if efforts is True:
-            from .dynamics import inverse_dynamics
+            tau = self.robot.inverse_dynamics(poses, getattr(trajectory, "pose_dot", None),
+                                              getattr(trajectory, "pose_ddot", None))
+            return np.asarray(tau).reshape(n, 4)
+        if efforts is None or efforts is False:
+            return None
+        tau, _ = as_batch(efforts, "efforts")
+        if tau.shape[0] != n:
+            raise ValueError(f"efforts must have shape ({n}, 4) like the trajectory, got {np.shape(efforts)}")
+        return tau
 
-            tau = np.asarray(inverse_dynamics(self.robot, poses, getattr(trajectory, "pose_dot", None),
-                                              getattr(trajectory, "pose_ddot", None))).reshape(n, 4)
-        elif efforts is not None and efforts is not False:
-            tau, _ = as_batch(efforts, "efforts")
-            if tau.shape[0] != n:
-                raise ValueError(f"efforts must have shape ({n}, 4) like the trajectory, "
-                                 f"got {np.shape(efforts)}")
-
-        if fps == rate:
-            times, frame_poses, frame_tau = t, poses, tau
-        else:
-            times = sample_times(t[-1] - t[0], fps) + t[0]
-            frame_poses = np.stack([np.interp(times, t, poses[:, c]) for c in range(4)], axis=1)
-            frame_tau = None if tau is None else np.stack([np.interp(times, t, tau[:, c]) for c in range(4)],
-                                                           axis=1)
-        q = np.asarray(self.robot.configuration(frame_poses)).reshape(-1, self.robot.nq)
-
-        # world placements of every animated node at every frame
-        nf = times.size
+    def _pose_tracks(self, track, q: np.ndarray) -> np.ndarray:
+        """Position and orientation tracks of every animated node at tree configurations q (F, nq);
+        returns the carriage's placements (F, 4, 4) (the M4 bar rides on it)."""
+        nf = q.shape[0]
         position, quaternion, carriage = {}, {}, np.empty((nf, 4, 4))
         for i, qi in enumerate(q):
             placements, c = self._placements(qi)
@@ -405,22 +393,17 @@ class Viewer:
                     position[node], quaternion[node] = np.empty((nf, 3)), np.empty((nf, 4))
                 position[node][i] = M.translation
                 quaternion[node][i] = pin.Quaternion(M.rotation).coeffs()  # x, y, z, w as three.js
-
-        anim = meshcat.animation.Animation(default_framerate=fps)
-        frames = times * fps
-
-        def track(node: str, prop: str, jstype: str, values: np.ndarray) -> None:
-            path = self.vis[node].path
-            clip = anim.clips.setdefault(path, meshcat.animation.AnimationClip(fps=fps))
-            clip.tracks[prop] = meshcat.animation.AnimationTrack(prop, jstype, frames.tolist(),
-                                                                 values.tolist())
-
         for node in position:
             track(node, "position", "vector3", position[node])
             track(node, "quaternion", "quaternion", quaternion[node])
+        return carriage
 
+    def _effort_tracks(self, track, tau, frame_tau, carriage: np.ndarray) -> None:
+        """Colour tracks of the B10 bars and the M4 bar's scale and colour (see :meth:`play`);
+        without efforts, the URDF colours back and no M4 bar."""
         m4 = f"{self._markers}/m4_effort"
         if frame_tau is not None:
+            nf = frame_tau.shape[0]
             peak = np.abs(tau).max(axis=0)
             u = np.divide(np.abs(frame_tau), peak, out=np.zeros_like(frame_tau), where=peak > 0)
             colors = effort_colors(u)
@@ -437,7 +420,7 @@ class Viewer:
             track(m4, "position", "vector3", top)
             track(f"{m4}/bar", "scale", "vector3", np.stack([np.ones(nf), np.ones(nf), s4], axis=1))
             track(f"{m4}/bar/shape/<object>", "material.color", "color", colors[:, 3])
-        elif self._efforts_shown:  # back to the URDF colours, no M4 bar
+        elif self._efforts_shown:
             self.vis[m4].delete()
             for k in (1, 2, 3):
                 for i in self._b10[k]:
@@ -445,14 +428,12 @@ class Viewer:
                     self.vis[self._visual_nodes[i]].set_property("color", rgba)
         self._efforts_shown = frame_tau is not None
 
+    def _send(self, anim, repetitions: int) -> None:
+        """Send the animation, stored under a top-level node created after the objects (module docstring)."""
         win = self.vis.window
-        # stored under a top-level node created after the objects: see the module docstring
         win.zmq_socket.send_multipart([b"set_animation", _ANIMATION_NODE.encode("utf-8"),
                                        _pack_set_animation(anim, _ANIMATION_NODE, True, repetitions)])
         win.zmq_socket.recv()
-        self.animation = anim
-        self.animation_times = np.asarray(times, dtype=float)
-        return anim
 
     @property
     def animation_duration(self) -> float:
@@ -525,6 +506,54 @@ class Viewer:
 _FETCH = re.compile(r'fetch\("data:application/octet-binary;base64,([A-Za-z0-9+/=]*)"\)\s*'
                     r"\.then\(res => res\.arrayBuffer\(\)\)\s*"
                     r"\.then\(buffer => viewer\.handle_command_bytearray\(new Uint8Array\(buffer\)\)\);")
+
+
+def _timing(trajectory, fps, repetitions) -> tuple[np.ndarray, np.ndarray, float]:
+    """Checked sample times t (N,) s, poses (N, 4) and the frame rate (Hz) of :meth:`Viewer.play`."""
+    t = np.asarray(getattr(trajectory, "t", None), dtype=float)
+    poses, _ = as_batch(getattr(trajectory, "pose", None), "trajectory.pose")
+    if t.ndim != 1 or t.shape[0] != poses.shape[0]:
+        raise ValueError(f"trajectory.t must have shape ({poses.shape[0]},), got {t.shape}")
+    if not np.all(np.isfinite(t)) or t[0] < 0 or (t.size > 1 and np.any(np.diff(t) <= 0)):
+        raise ValueError("trajectory.t must be finite, ≥ 0 and strictly increasing (s)")
+    if fps is None:
+        fps = min(_rate(trajectory, t), 30.0)
+    if isinstance(fps, bool) or not (isinstance(fps, (int, float)) and math.isfinite(fps) and fps > 0):
+        raise ValueError(f"fps must be a finite number > 0 (Hz), got {fps!r}")
+    if not isinstance(repetitions, int) or isinstance(repetitions, bool) or repetitions < 1:
+        raise ValueError(f"repetitions must be an integer ≥ 1, got {repetitions!r}")
+    return t, poses, float(fps)
+
+
+def _rate(trajectory, t: np.ndarray) -> float:
+    """The trajectory's sampling rate, Hz (its ``rate``, or from its times)."""
+    rate = getattr(trajectory, "rate", None)
+    if rate is None:
+        rate = (t.size - 1) / (t[-1] - t[0]) if t.size > 1 else 30.0
+    return float(rate)
+
+
+def _frames(t, poses, tau, fps: float, rate):
+    """Frame times (F,) s, poses (F, 4) and efforts (F, 4) or None: the samples themselves at the
+    trajectory's own rate, else linear interpolation at 0, 1/fps, 2/fps, … and the final time."""
+    if fps == (float(rate) if rate is not None else _rate(None, t)):
+        return t, poses, tau
+    times = sample_times(t[-1] - t[0], fps) + t[0]
+
+    def resample(x):
+        return np.stack([np.interp(times, t, x[:, c]) for c in range(4)], axis=1)
+
+    return times, resample(poses), None if tau is None else resample(tau)
+
+
+def _track_writer(vis, anim, frames: np.ndarray, fps: float):
+    """``track(node, property, js_type, values)``: add one animated property of a node to ``anim``."""
+
+    def track(node: str, prop: str, jstype: str, values: np.ndarray) -> None:
+        clip = anim.clips.setdefault(vis[node].path, meshcat.animation.AnimationClip(fps=fps))
+        clip.tracks[prop] = meshcat.animation.AnimationTrack(prop, jstype, frames.tolist(), values.tolist())
+
+    return track
 
 
 def _sequential_commands(html: str) -> str:
