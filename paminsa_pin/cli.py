@@ -177,8 +177,9 @@ def cmd_mjcf(args):
 def cmd_report(args):
     from .report import run_report
 
-    numbers = run_report(_params(args), args.out, map_resolution=args.resolution, progress=not args.json)
-    files = [str(Path(args.out) / f) for f in numbers["files"].values()] + [str(Path(args.out) / "report.md")]
+    numbers = run_report(_params(args), args.out, params_source=args.params, map_resolution=args.resolution,
+                         progress=not args.json)
+    files = [str(Path(args.out) / f) for f in numbers["files"].values()]
     _emit(args, numbers, "written:\n  " + "\n  ".join(files))
 
 

@@ -1,18 +1,24 @@
-"""Figures in the style of the paper: Fig. 3 (torque maps) and Figs. 6–7 (efforts along a motion)."""
+"""Figures in the style of the paper: Fig. 3 (torque maps) and Figs. 6–7 (efforts along a motion).
+
+Built on :class:`matplotlib.figure.Figure` (no pyplot): importing this module leaves the
+session's matplotlib backend and figure state alone.
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from .maps import TorqueMap
 
-from .maps import TorqueMap  # noqa: E402
-
+#: the actuators' names and the unit of each effort
+ACTUATORS = ("M1", "M2", "M3", "M4")
 UNITS = ("N·m", "N·m", "N·m", "N")
+#: the actuated coordinates q_a and their units
+COORDINATES = ("θ1", "θ2", "θ3", "Z")
+COORDINATE_UNITS = ("rad", "rad", "rad", "m")
 
 
 def default_vmax(tmap: TorqueMap) -> float:
@@ -23,61 +29,118 @@ def default_vmax(tmap: TorqueMap) -> float:
     return float(np.percentile(values, 90)) if values.size else 1.0
 
 
-def torque_map_figure(tmap: TorqueMap, title: str = "", vmax: float | None = None, path=None):
+def map_extrema(tmap: TorqueMap) -> np.ndarray:
+    """(min, max) of τ of M1–M3 over the valid part of the map, (3, 2) N·m (NaN if none is valid)."""
+    tau = tmap.tau[..., :3].reshape(-1, 3)
+    if tau.count() == 0:
+        return np.full((3, 2), np.nan)
+    return np.column_stack([tau.min(axis=0).filled(np.nan), tau.max(axis=0).filled(np.nan)])
+
+
+def _extend(lo: float, hi: float, vmax: float) -> str:
+    """The colour bar's overflow arrows for data in [lo, hi] on the scale [−vmax, vmax]."""
+    below, above = bool(lo < -vmax), bool(hi > vmax)
+    return {(False, False): "neither", (True, False): "min", (False, True): "max"}.get((below, above), "both")
+
+
+def torque_map_figure(tmap: TorqueMap, title: str = "", vmax: float | None = None, path=None, note: str = ""):
     """One panel per rotating actuator (M1–M3), one shared colour scale, workspace boundary drawn.
 
-    ``vmax`` (N·m) bounds the colour scale (default: :func:`default_vmax`).
+    ``vmax`` (N·m) bounds the colour scale (default: :func:`default_vmax`). Values beyond it are
+    drawn in the end colours and the colour bar gets overflow arrows (its ``extend``); the true
+    extrema over the valid part of the map (inside the black boundary) are printed under each
+    panel, and ``note`` under the figure. Returns the :class:`~matplotlib.figure.Figure`, or
+    the written PNG's Path when ``path`` is given.
     """
     tau = tmap.tau[..., :3]
     if vmax is None:
         vmax = default_vmax(tmap)
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.8), constrained_layout=True)
+    ext = map_extrema(tmap)
+    fig = Figure(figsize=(15, 5.4), layout="constrained")
+    axes = fig.subplots(1, 3)
     extent = (tmap.x[0], tmap.x[-1], tmap.y[0], tmap.y[-1])
     for j, ax in enumerate(axes):
         im = ax.imshow(tau[..., j], origin="lower", extent=extent, cmap="RdBu_r", vmin=-vmax, vmax=vmax)
-        ax.contour(tmap.x, tmap.y, tmap.valid.astype(float), levels=[0.5], colors="k", linewidths=1.2)
-        ax.set_title(f"input torque of actuator {j + 1}")
-        ax.set_xlabel("x [m]")
+        if tmap.valid.any():
+            ax.contour(tmap.x, tmap.y, tmap.valid.astype(float), levels=[0.5], colors="k", linewidths=1.2)
+        ax.set_title(f"{ACTUATORS[j]} (θ{j + 1}): static torque τ_st")
+        lo, hi = ext[j]
+        ax.set_xlabel(f"x [m]\ninside the boundary: min {lo:.4g} N·m, max {hi:.4g} N·m")
         ax.set_ylabel("y [m]")
         ax.set_aspect("equal")
-    fig.colorbar(im, ax=axes, label="static torque [N·m]", shrink=0.9)
+    extend = _extend(np.nanmin(ext[:, 0]), np.nanmax(ext[:, 1]), vmax) if tmap.valid.any() else "neither"
+    fig.colorbar(im, ax=axes, label=f"τ_st [N·m], colour scale ±{vmax:.3g} N·m", shrink=0.9, extend=extend)
     fig.suptitle(title or f"Static input torques, θ = {np.degrees(tmap.theta):.0f}°, z = {tmap.z} m")
+    if note:
+        fig.supxlabel(note, fontsize=10)
     return _finish(fig, path)
 
 
-def efforts_figure(t, curves: dict[str, np.ndarray], error=None, error_t=None, title: str = "", path=None):
-    """Efforts of the four actuators over time, one line per model (paper Figs. 6–7).
+def _curve(value, t):
+    """A curve given as values at ``t`` or as a (times, values) pair."""
+    return value if isinstance(value, tuple) else (t, value)
 
-    ``curves`` maps a label to efforts (N, 4); ``error`` (M, 4) is a tracking error (rad, m)
-    drawn in a lower panel (log scale) at times ``error_t`` (s).
+
+def efforts_figure(t, curves: dict, error=None, error_t=None, title: str = "", path=None, *,
+                   arrival: float | None = None, t_end: float | None = None):
+    """Efforts of M1–M4 over time, one line per model (paper Figs. 6–7); replay errors below.
+
+    Parameters
+    ----------
+    t : numpy.ndarray, (N,)
+        Times of the curves given as plain arrays, s.
+    curves : dict
+        Label → efforts (N, 4) at ``t`` (N·m ×3, N), or label → ``(times, efforts)`` for a curve
+        on its own time base (another engine's output).
+    error : numpy.ndarray (M, 4) or dict, optional
+        A replay error q_a − q_a,ref (rad ×3, m) at ``error_t`` (s), or label → ``(times,
+        error)`` for several replays; drawn as |error| on a log scale in a second row.
+    arrival : float, optional
+        End of the motion, s (default: ``t[-1]``): a dotted line on every panel.
+    t_end : float, optional
+        Right end of the common time axis, s (default: the latest time of any curve or error).
+
+    Returns the :class:`~matplotlib.figure.Figure`, or the written PNG's Path when ``path`` is given.
     """
-    rows = 2 if error is not None else 1
-    fig, axes = plt.subplots(rows, 4, figsize=(18, 4.2 * rows), squeeze=False, constrained_layout=True)
-    styles = ["-", "--", ":", "-."]
+    errors = {} if error is None else error if isinstance(error, dict) else {"replay": (error_t, error)}
+    rows = 2 if errors else 1
+    curves = {label: _curve(v, t) for label, v in curves.items()}
+    arrival = float(t[-1]) if arrival is None else arrival
+    if t_end is None:
+        t_end = max(float(np.max(tc)) for tc, _ in (*curves.values(), *errors.values()))
+    fig = Figure(figsize=(18, 4.4 * rows), layout="constrained")
+    axes = fig.subplots(rows, 4, squeeze=False, sharex=True)
+    styles = ["-", "--", ":", "-.", (0, (5, 1, 1, 1))]
     for j in range(4):
         ax = axes[0, j]
-        for (label, tau), ls in zip(curves.items(), styles):
-            ax.plot(t, tau[:, j], ls, label=label, lw=1.6)
-        ax.set_title(f"actuator {j + 1}")
-        ax.set_xlabel("t [s]")
+        for k, (label, (tc, tau)) in enumerate(curves.items()):
+            ax.plot(tc, tau[:, j], linestyle=styles[k % len(styles)], label=label, lw=1.6)
+        ax.set_title(f"{ACTUATORS[j]}: effort")
         ax.set_ylabel(f"effort [{UNITS[j]}]")
-        ax.grid(alpha=0.3)
-        if error is not None:
-            ax = axes[1, j]
-            ax.semilogy(error_t, np.maximum(np.abs(error[:, j]), 1e-16), color="tab:red")
-            ax.set_xlabel("t [s]")
-            ax.set_ylabel(f"|replay error| [{'m' if j == 3 else 'rad'}]")
+        for k, (label, (te, err)) in enumerate(errors.items()):
+            axes[1, j].semilogy(te, np.maximum(np.abs(err[:, j]), 1e-16), color=f"C{3 + k}", label=label)
+        if errors:
+            axes[1, j].set_title(f"{ACTUATORS[j]}: |replay error|")
+            c = COORDINATES[j]
+            axes[1, j].set_ylabel(f"|{c} − {c},ref| [{COORDINATE_UNITS[j]}]")
+        for ax in axes[:, j]:
+            ax.axvline(arrival, color="0.4", ls=":", lw=1.0)
+            ax.set_xlim(0.0, t_end)
             ax.grid(alpha=0.3)
-    axes[0, 0].legend()
+        axes[-1, j].set_xlabel("t [s]")
+    axes[0, 0].annotate(f"arrival {arrival:.3g} s", (arrival, 0.02), xycoords=("data", "axes fraction"),
+                        ha="right", fontsize=8, color="0.3")
+    axes[0, 0].legend(fontsize=8)
+    if len(errors) > 1:
+        axes[1, 0].legend(fontsize=8)
     if title:
         fig.suptitle(title)
     return _finish(fig, path)
 
 
-def _finish(fig, path):
+def _finish(fig: Figure, path):
     if path is not None:
         Path(path).parent.mkdir(parents=True, exist_ok=True)
         fig.savefig(path, dpi=110)
-        plt.close(fig)
         return Path(path)
     return fig

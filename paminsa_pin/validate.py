@@ -631,7 +631,7 @@ def comparison_figure(results: ValidationResults, path) -> Path:
         ax.plot(idr.t[::step], idr.mujoco[::step, k], "o", ms=4, mfc="none", color="C3", label="MuJoCo")
         ax.set_title(f"{_LABELS[k].split()[0]}: max |Δτ|/max|τ| = {idr.relative_error[k]:.1e}",
                      fontsize=10)
-        ax.set_ylabel(_LABELS[k])
+        ax.set_ylabel(f"effort of {_LABELS[k]}")
         ax.set_xlabel("t [s]")
         ax.grid(alpha=0.3)
         if k == 0:
@@ -648,7 +648,7 @@ def comparison_figure(results: ValidationResults, path) -> Path:
             ax.semilogy(other.t, np.maximum(other.error[:, k], floor), color=f"C{k}", lw=0.8, ls="--")
         ax.plot([], [], "k--", lw=0.8, label="with a PD loop on q_a (30 rad/s)")
     ax.set_xlabel("t [s]")
-    ax.set_ylabel("|q_a − q_a,ref|")
+    ax.set_ylabel("|q_a − q_a,ref| [rad (θ1–θ3), m (Z)]")
     ax.set_title(
         f"MuJoCo replay driven by our efforts (RK4, h = {rep.timestep:g} s): max error "
         f"{rep.max_error.max():.1e}; closure violation ≤ {rep.closure_violation:.1e} m", fontsize=10
