@@ -1,9 +1,14 @@
 """``paminsa report`` (the main job) into a temporary folder: every promised file exists and is
-non-empty, the PNGs decode, and the report's numbers equal the API's."""
+non-empty, the PNGs decode, the report's numbers equal the API's, the note states its parameter
+set and the region of every maximum, ``report.html`` renders in headless Chromium, a balanced
+parameter file is reported as balanced, and the folder is written atomically."""
 
 from __future__ import annotations
 
 import json
+import os
+import re
+import shutil
 import subprocess
 import sys
 
@@ -12,28 +17,48 @@ import pytest
 from PIL import Image
 
 import paminsa_pin as pp
+from paminsa_pin import report as report_module
+from paminsa_pin.geometry import regular_region_poses
 from paminsa_pin.paper import PaperModel
+from paminsa_pin.parameters import INERTIAS, LENGTHS, MASSES
+from paminsa_pin.plots import default_vmax, efforts_figure, map_extrema, torque_map_figure
 
 
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
     out = tmp_path_factory.mktemp("report")
-    proc = subprocess.run([sys.executable, "-m", "paminsa_pin.cli", "report", "--out", str(out)],
+    proc = subprocess.run([sys.executable, "-m", "paminsa_pin.cli", "report", "--out", str(out)], check=False,
                           capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr
     return out, json.loads((out / "report.json").read_text())
 
 
-def test_files(report):
-    out, numbers = report
-    promised = ["report.md", "report.json", "fig3_unbalanced.png", "fig3_balanced.png", "fig6_7_dynamics.png",
-                "animation.html"]
+@pytest.fixture(scope="module")
+def chromium() -> str:
+    path = shutil.which("chromium") or shutil.which("chromium-browser")
+    if path is None:
+        reason = "Chromium not installed: apt-get install chromium"
+        print(reason)
+        pytest.skip(reason)
+    return path
+
+
+def _has_mujoco() -> bool:
     try:
         import mujoco  # noqa: F401
-
-        promised.append("mujoco_validation.png")
     except ImportError:
-        pass
+        return False
+    return True
+
+
+def test_files(report):
+    out, numbers = report
+    promised = ["report.md", "report.html", "report.json", "fig3_as_given.png", "fig3_balanced.png",
+                "fig6_7_dynamics.png", "animation.html"]
+    if _has_mujoco():
+        promised.append("mujoco_validation.png")
+    else:
+        assert "mujoco" in numbers["engines_skipped"]
     for name in promised:
         assert (out / name).stat().st_size > 0, name
         if name.endswith(".png"):
@@ -41,8 +66,10 @@ def test_files(report):
                 im.load()
                 assert im.size[0] > 200 and im.size[1] > 200
     md = (out / "report.md").read_text()
-    for name in promised[2:]:
+    for name in promised[3:]:
         assert name in md
+    assert sorted(p.name for p in out.iterdir()) == sorted(promised)  # nothing else, no leftovers
+    assert not [p for p in out.parent.iterdir() if ".partial-" in p.name]
 
 
 def test_numbers_equal_the_api(report, robot):
@@ -54,9 +81,223 @@ def test_numbers_equal_the_api(report, robot):
     assert np.allclose(n["statics"]["S"]["paper"], PaperModel(robot.params).static_torques(S), rtol=1e-14)
     b = pp.balance(robot.params, "joint7")
     assert n["balancing"]["joint7"]["mass_per_leg_kg"] == pytest.approx(b.counterweights[0].mass, rel=1e-15)
-    assert n["balancing"]["joint7"]["M4_force_N"] == pytest.approx(308.618, abs=5e-4)
+    assert n["balancing"]["joint7"]["M4_force_range_N"][0] == pytest.approx(308.618, abs=5e-4)
     traj = pp.trajectory.paper_like(robot.params)
     tau = robot.inverse_dynamics(traj.pose, traj.pose_dot, traj.pose_ddot)
     assert np.allclose(n["dynamics"]["peak_abs_effort"], np.abs(tau).max(0), rtol=1e-12)
     assert n["dynamics"]["rel_diff_paper_corrected"] < 1e-8
     assert n["replay"]["max_abs_q_a_error"] < 1e-6
+    assert n["replay"]["max_abs_q_a_error_until_arrival"] < 1e-9  # the jump comes after arrival
+
+
+def _table_rows(md: str, first_cell: str) -> list[list[str]]:
+    """The cells of the Markdown table rows whose first cell starts with ``first_cell``."""
+    rows = []
+    for line in md.splitlines():
+        if line.startswith("| "):
+            cells = [c.strip().replace("\\|", "|") for c in re.split(r"(?<!\\)\|", line.strip())[1:-1]]
+            if cells[0].startswith(first_cell):
+                rows.append(cells)
+    return rows
+
+
+def test_states_parameter_set_definitions_and_units(report, params):
+    out, n = report
+    md = (out / "report.md").read_text()
+    assert "Parameter set: **the paper's Appendix-4 set" in md and n["params_source"] == report_module.PAPER_SET
+    for term in ("**H0**", "**S**", "**τ_st**", "**M1, M2, M3**", "**M4**", "**Regular test region**",
+                 "**M4 spread**"):
+        assert term in md, term
+    assert "actuator 1" not in md and "actuator 4" not in md  # M1–M4 throughout
+    units = {**dict.fromkeys(LENGTHS, "m"), **dict.fromkeys(MASSES, "kg"), **dict.fromkeys(INERTIAS, "kg·m²")}
+    for name, unit in {**units, "g": "m/s²", "k": "–"}.items():
+        (row,) = _table_rows(md, f"`{name}`")
+        assert float(row[1]) == pytest.approx(getattr(params, name), rel=1e-6) and row[2] == unit, name
+    # ratios are percentages: the paper model as printed differs by 59 % of the peak (M1, M3)
+    (row,) = _table_rows(md, "paper's model as printed vs Pinocchio")
+    assert row[1:] == [f"{100 * x:.3g} %" for x in n["dynamics"]["rel_diff_paper_printed_per_actuator"]]
+    assert row[1] == "59.1 %" and row[3] == "59.2 %"
+    assert not re.search(r"as printed \d\.\d+e-0\d", md)
+
+
+def test_every_maximum_states_its_region(report, robot):
+    out, n = report
+    md = (out / "report.md").read_text()
+    assert "|x|, |y| ≤ 0.15 m, |θ| ≤ 60°, z ∈ [-0.7, -0.2] m" in md  # geometry.REGULAR_REGION
+    check = robot.static_torques(regular_region_poses(robot.params, 500, seed=1))
+    (row,) = _table_rows(md, "as given: 500 random poses of the regular test region")
+    assert row[1:] == [f"{x:.4g}" for x in np.abs(check[:, :3]).max(0)]
+    assert row[3] == "21.66"  # the statement the README quotes
+    tmap = pp.static_torque_map(np.pi / 3, -0.3, resolution=200, robot=robot, progress=False)
+    (row,) = _table_rows(md, "the machine as given: map, whole workspace inside the boundary")
+    assert row[1:] == [f"{tmap.max_abs(j):.4g}" for j in range(3)] and row[1] == "3311"
+    X, Y = np.meshgrid(tmap.x, tmap.y)
+    square = (np.abs(X) <= 0.15) & (np.abs(Y) <= 0.15)
+    (row,) = _table_rows(md, "the machine as given: map, part with |x|, |y| ≤ 0.15 m")
+    assert row[1:] == [f"{np.abs(tmap.tau[..., j][square]).max():.4g}" for j in range(3)]
+    m = n["maps"]["as_given"]
+    assert m["colour_bound_Nm"] == pytest.approx(default_vmax(tmap), rel=1e-12)  # 46.9 N·m, clipped:
+    assert max(m["max_abs_tau_Nm"]) > m["colour_bound_Nm"]
+    assert f"Colour scale ±{m['colour_bound_Nm']:.3g} N·m (the 90th percentile of |τ_st| over the map), clipped" in md
+    assert "min, max of M1: " + ", ".join(f"{x:.4g}" for x in map_extrema(tmap)[0]) + " N·m" in md
+
+
+def test_map_figure_marks_its_overflow(robot):
+    tmap = pp.static_torque_map(np.pi / 3, -0.3, resolution=60, robot=robot, progress=False)
+    ext = map_extrema(tmap)
+    assert np.array_equal(ext, [[tmap.tau[..., j].min(), tmap.tau[..., j].max()] for j in range(3)])
+    fig = torque_map_figure(tmap)
+    panels = [ax for ax in fig.axes if ax.images]
+    assert len(panels) == 3
+    assert panels[-1].images[0].colorbar.extend == "both"  # beyond ±vmax on both sides
+    for j, ax in enumerate(panels):
+        label = ax.get_xlabel()
+        assert f"min {ext[j, 0]:.4g} N·m, max {ext[j, 1]:.4g} N·m" in label
+        assert ax.get_title().startswith(f"M{j + 1} ")
+    unclipped = torque_map_figure(tmap, vmax=1.01 * np.abs(ext).max())
+    assert [ax for ax in unclipped.axes if ax.images][-1].images[0].colorbar.extend == "neither"
+
+
+def test_efforts_figure_one_time_axis_units_and_extra_curves():
+    t = np.linspace(0.0, 1.78, 179)
+    tau = np.column_stack([np.sin(t), np.cos(t), t, 200 + t])
+    te = np.linspace(0.0, 2.0, 201)
+    err = np.full((te.size, 4), 1e-9)
+    fig = efforts_figure(t, {"ours": tau, "other engine": (t[::10], tau[::10])},
+                         error={"replay": (te, err), "other replay": (te, 2 * err)}, arrival=1.78)
+    axes = fig.axes
+    assert len(axes) == 8
+    for ax in axes:
+        assert ax.get_xlim() == (0.0, 2.0)  # both rows on 0–2 s
+        assert re.search(r"\[(N·m|N|rad|m)\]", ax.get_ylabel()), ax.get_ylabel()
+        assert any(np.allclose(line.get_xdata(), 1.78) for line in ax.lines)  # the arrival line
+    assert [ax.get_title() for ax in axes[:4]] == [f"M{j}: effort" for j in range(1, 5)]
+    assert len(axes[0].lines) == 3 and len(axes[4].lines) == 3  # 2 curves / 2 errors + the arrival line
+
+
+def test_plots_leaves_the_backend_alone():
+    code = ("import matplotlib; import paminsa_pin.plots, paminsa_pin.report, sys; "
+            "print(matplotlib.get_backend(), 'matplotlib.pyplot' in sys.modules)")
+    env = {**os.environ, "MPLBACKEND": "svg"}
+    proc = subprocess.run([sys.executable, "-c", code], check=False, capture_output=True, text=True, env=env, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.split() == ["svg", "False"]
+
+
+_PROBE = """<script>
+window.__errors = [];
+window.__frames = [];  // iframes that fired "load" (watched from the moment the parser inserts them)
+new MutationObserver(function (records) { records.forEach(function (r) { r.addedNodes.forEach(function (n) {
+  if (n.tagName === "IFRAME") n.addEventListener("load", function () { window.__frames.push(n.getAttribute("src")); });
+}); }); }).observe(document.documentElement, {childList: true, subtree: true});
+window.addEventListener("error", function (e) { window.__errors.push(String(e.message || e.type)); }, true);
+window.addEventListener("load", function () {
+  var bad = new Image(); bad.src = "data:image/png;base64,AAAA";  // a control that must fail
+  bad.onerror = bad.onload = function () {
+    var imgs = Array.from(document.images).map(function (i) { return [i.complete, i.naturalWidth]; });
+    var frames = window.__frames;
+    var pre = document.createElement("pre"); pre.id = "probe";
+    pre.textContent = JSON.stringify({imgs: imgs, control: bad.naturalWidth, frames: frames,
+                                      errors: window.__errors, h1: document.querySelector("h1").textContent});
+    document.body.appendChild(pre);
+  };
+});
+</script>"""
+
+
+def test_html_renders_in_chromium(report, chromium, tmp_path):
+    out, _ = report
+    page = (out / "report.html").read_text()
+    for ref in re.findall(r'(?:src|href)="([^"]+)"', page):  # self-contained: data URIs, files beside it
+        assert ref.startswith("data:image/png;base64,") or (out / ref).is_file(), ref[:80]
+    assert "http://" not in page and "https://" not in page
+    probe = out / "_probe.html"  # beside the report, so that its relative iframe resolves
+    probe.write_text(page.replace("<head>", "<head>" + _PROBE, 1))
+    try:
+        cmd = [chromium, "--headless", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+               "--disable-background-networking", "--disable-component-update", "--disable-sync",
+               "--no-first-run", "--disable-quic", f"--user-data-dir={tmp_path / 'profile'}",
+               "--virtual-time-budget=5000", "--enable-logging=stderr", "--v=0", "--dump-dom",
+               f"file://{probe}"]
+        proc = subprocess.run(cmd, check=False, capture_output=True, text=True, timeout=120)
+    finally:
+        probe.unlink()
+    m = re.search(r'<pre id="probe">(.*?)</pre>', proc.stdout)
+    assert m, f"the page did not render (exit {proc.returncode}): {proc.stderr[-2000:]}"
+    result = json.loads(m.group(1).replace("&quot;", '"').replace("&amp;", "&"))
+    assert result["h1"] == "PAMINSA report"
+    assert len(result["imgs"]) == page.count("<img ") == 3 + _has_mujoco()
+    assert all(done and width > 200 for done, width in result["imgs"]), result["imgs"]
+    assert result["control"] == 0  # a broken image is detected
+    assert result["frames"] == ["animation.html"] and result["errors"] == []
+    console = [line for line in proc.stderr.splitlines() if ":CONSOLE" in line]
+    assert console == [], console
+
+
+def _existing_report(folder):
+    folder.mkdir()
+    (folder / "report.json").write_text('{"old": true}')
+    (folder / "stale.txt").write_text("from an earlier run")
+    return {p.name: p.read_text() for p in folder.iterdir()}
+
+
+def test_balanced_file_is_reported_as_balanced(tmp_path, params):
+    balanced = pp.balance(params, "joint7")
+    balanced.to_toml(tmp_path / "balanced.toml")
+    given = pp.PaminsaParameters.from_toml(tmp_path / "balanced.toml")
+    out = tmp_path / "rep"
+    _existing_report(out)  # replaced as a whole: no stale file survives
+    n = report_module.run_report(given, out, params_source="balanced.toml", map_resolution=40, progress=False,
+                                 engines=())
+    md = (out / "report.md").read_text()
+    assert "Parameter set: **balanced.toml** — **balanced as given**." in md
+    assert "**The machine as given is balanced**" in md and "Nothing is re-balanced" in md
+    g = n["as_given"]
+    assert g["balanced"] and g["max_abs_tau_M1_M3_Nm"] < 1e-9
+    assert g["M4_force_range_N"][0] == pytest.approx(308.618, abs=5e-4) and g["M4_force_spread_N"] < 1e-9
+    assert g["counterweight_mass_kg"] == pytest.approx(3 * 2.783, abs=3e-3)
+    assert n["without_counterweights"]["max_abs_tau_M1_M3_Nm"] == pytest.approx(21.66, abs=5e-3)
+    # the options replace the file's counterweights: the same masses as for the unbalanced set
+    assert n["balancing"]["joint7"]["mass_per_leg_kg"] == pytest.approx(balanced.counterweights[0].mass, rel=1e-15)
+    assert set(n["maps"]) == {"as_given", "without_counterweights"}
+    assert n["maps"]["as_given"]["round_off"] and not n["maps"]["without_counterweights"]["round_off"]
+    # the round-off map is drawn on the unbalanced map's scale, not auto-scaled on its noise
+    ref = pp.static_torque_map(np.pi / 3, -0.3, resolution=40, params=params, progress=False)
+    assert n["maps"]["as_given"]["colour_bound_Nm"] == pytest.approx(default_vmax(ref), rel=1e-12)
+    assert "All values are round-off" in md and "fig3_without_counterweights.png" in md
+    assert "Skipped: not requested" in md
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["balanced.toml", "rep"]
+    assert not (out / "stale.txt").exists() and json.loads((out / "report.json").read_text()) == n
+
+
+@pytest.mark.parametrize("interrupt", [KeyboardInterrupt, RuntimeError])
+def test_folder_is_written_atomically(tmp_path, monkeypatch, interrupt):
+    """An exception or Ctrl-C after the figures were written (at the animation step) leaves the old
+    report folder as it was, and a new one not created; no temporary folder is left behind."""
+
+    def fail(*args, **kwargs):
+        raise interrupt("stopped")
+
+    monkeypatch.setattr(report_module, "Viewer", fail)
+    old = tmp_path / "old"
+    before = _existing_report(old)
+    with pytest.raises(interrupt):
+        report_module.run_report(out=old, map_resolution=20, progress=False, engines=())
+    assert {p.name: p.read_text() for p in old.iterdir()} == before
+    with pytest.raises(interrupt):
+        report_module.run_report(out=tmp_path / "new", map_resolution=20, progress=False, engines=())
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["old"]
+
+
+def test_refuses_to_replace_other_folders_before_any_work(tmp_path, monkeypatch):
+    monkeypatch.setattr(report_module, "Paminsa", None)  # any work would fail with a TypeError
+    (tmp_path / "notes.txt").write_text("mine")
+    with pytest.raises(FileExistsError, match="not a paminsa report folder"):
+        report_module.run_report(out=tmp_path, progress=False)
+    with pytest.raises(NotADirectoryError):
+        report_module.run_report(out=tmp_path / "notes.txt", progress=False)
+    with pytest.raises(ValueError, match="map_resolution"):
+        report_module.run_report(out=tmp_path / "r", map_resolution=1, progress=False)
+    with pytest.raises(ValueError, match="unknown engine"):
+        report_module.run_report(out=tmp_path / "r", engines=("adams",), progress=False)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.txt"]
