@@ -16,20 +16,21 @@ from paminsa_pin.plots import efforts_figure
 out = Path(sys.argv[1] if len(sys.argv) > 1 else Path(__file__).parent / "figures")
 robot = pp.Paminsa()
 traj = pp.trajectory.paper_like(robot.params)
-args = (traj.pose, traj.pose_dot, traj.pose_ddot)
+q0, v0, _ = robot.state(traj.pose[0])
+sim = pp.simulate(robot, pp.simulation.trajectory_efforts(robot, traj, 2.0, 1e-3), (q0, v0), 2.0, 1e-3)
+args = traj.at(sim.t)  # the motion (1.78 s), then the final pose held at rest until 2 s
 curves = {
     "Pinocchio (RNEA, closed loop)": robot.inverse_dynamics(*args),
     "paper, corrected": PaperModel(robot.params).inverse_dynamics(*args),
     "paper, as printed": PaperModel(robot.params, corrected=False).inverse_dynamics(*args),
 }
-q0, v0, _ = robot.state(traj.pose[0])
-sim = pp.simulate(robot, pp.simulation.trajectory_efforts(robot, traj, 2.0, 1e-3), (q0, v0), 2.0, 1e-3)
-error = sim.q_a - robot.inverse_geometry(traj.at(sim.t)[0])
-path = efforts_figure(traj.t, curves, error=error, error_t=sim.t, path=out / "fig6_7_dynamics.png",
-                      title="Efforts along the paper-like trajectory; replay error below")
+error = sim.q_a - robot.inverse_geometry(args[0])
+path = efforts_figure(sim.t, curves, error=error, error_t=sim.t, arrival=traj.duration,
+                      path=out / "fig6_7_dynamics.png",
+                      title="Efforts of M1–M4 along the paper-like trajectory; open-loop replay error below")
 ref = curves["Pinocchio (RNEA, closed loop)"]
 for name, tau in curves.items():
     rel = np.max(np.abs(tau - ref).max(0) / np.abs(ref).max(0))
-    print(f"{name:32s} peak |τ| = {np.abs(tau).max(0).round(4)}  vs Pinocchio: {rel:.2e}")
+    print(f"{name:32s} peak |τ| = {np.abs(tau).max(0).round(4)}  vs Pinocchio: {100 * rel:.3g} % of the peak")
 print(f"replay: max |q_a error| = {np.abs(error).max():.2e}, closure residual ≤ {sim.closure_residual.max():.1e} m")
 print(path)

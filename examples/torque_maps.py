@@ -19,8 +19,13 @@ maps = {
     "balanced": pp.static_torque_map(np.pi / 3, -0.3, resolution=200, params=balanced),
 }
 vmax = default_vmax(maps["unbalanced"])
+notes = {
+    "unbalanced": f"Colours clipped at ±{vmax:.3g} N·m (the 90th percentile; arrows on the colour bar); the true "
+                  "extrema inside the boundary are printed under each panel.",
+    "balanced": f"All values are round-off: the machine is balanced (same ±{vmax:.3g} N·m scale).",
+}
 for label, tmap in maps.items():
     path = torque_map_figure(tmap, f"Static input torques ({label}), θ = 60°, z = −0.3 m", vmax=vmax,
-                             path=out / f"fig3_{label}.png")
-    print(f"{path}: max |τ1..3| = {max(tmap.max_abs(j) for j in range(3)):.4g} N·m")
+                             path=out / f"fig3_{label}.png", note=notes[label])
+    print(f"{path}: max |τ1..3| = {max(tmap.max_abs(j) for j in range(3)):.4g} N·m inside the boundary")
 print(f"counterweight at joint 7: {balanced.counterweights[0].mass:.4f} kg per leg")

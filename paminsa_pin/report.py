@@ -7,7 +7,9 @@ The folder is written atomically: everything goes into a hidden sibling folder t
 
 from __future__ import annotations
 
+import contextlib
 import importlib.util
+import io
 import json
 import secrets
 import shutil
@@ -355,7 +357,7 @@ def _write(params, params_source, folder: Path, map_resolution, progress, engine
     bar.update()
 
     bar.set_postfix_str("animation")
-    with Viewer(robot) as viewer:
+    with contextlib.redirect_stdout(io.StringIO()), Viewer(robot) as viewer:  # no live-server URL: it dies here
         viewer.play(traj, efforts=tau_id)
         files["animation"] = viewer.save_html(folder / "animation.html").name
     bar.update()
