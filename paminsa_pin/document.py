@@ -154,7 +154,8 @@ def to_html(doc: Document, folder: str | Path) -> str:
             if b.caption:
                 parts.append(f"<caption>Table {n}. {_inline_html(b.caption)}</caption>")
             parts.append("<tr>" + "".join(f"<th>{_inline_html(h)}</th>" for h in b.header) + "</tr>")
-            parts += ["<tr>" + "".join(f"<td>{_inline_html(c)}</td>" for c in row) + "</tr>" for row in b.rows]
+            parts += ["<tr>" + "".join(f"<td>{_inline_html(c)}</td>" for c in row) + "</tr>"
+                      for row in b.rows]
             parts.append("</table>")
         elif isinstance(b, Figure):
             data = base64.b64encode((folder / b.file).read_bytes()).decode("ascii")

@@ -3,6 +3,12 @@ self-contained ``report.html``, the figures, the animation and ``report.json`` (
 
 The folder is written atomically: everything goes into a hidden sibling folder that replaces
 ``out`` only once the report is complete; an error or Ctrl-C leaves ``out`` as it was.
+
+Optional engines (MuJoCo today) are entries of :data:`ENGINES`: a function
+``(robot, trajectory, folder) -> EngineSection`` that writes its figure into ``folder`` and returns
+its numbers, the blocks of its section and any curves for the efforts figure. An engine runs when
+its module is installed; otherwise its section says it was skipped and why. Adding another
+(e.g. ``paminsa_pin.exudyn_engine``) is one function and one entry.
 """
 
 from __future__ import annotations
@@ -50,9 +56,7 @@ def _rel(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.abs(a - b).max(axis=0) / np.abs(b).max(axis=0)
 
 
-
 # ---------------------------------------------------------------------------- optional engines
-
 def _mujoco_section(robot: Paminsa, traj, folder: Path) -> EngineSection:
     from .validate import comparison_figure, run_validation
 
@@ -73,14 +77,16 @@ def _mujoco_section(robot: Paminsa, traj, folder: Path) -> EngineSection:
         Paragraph("MuJoCo plays the role ADAMS plays in the paper: an independent engine reading the same "
                   "machine (exported as MJCF, `paminsa mjcf`), whose loops are closed by equality "
                   "constraints."),
-        Table(("comparison", *ACTUATORS), rows, caption="MuJoCo against paminsa-pin along the paper-like trajectory."),
+        Table(("comparison", *ACTUATORS), rows,
+              caption="MuJoCo against paminsa-pin along the paper-like trajectory."),
         Paragraph("The MJCF model read back by Pinocchio: mass matrix max |ΔM| = "
                   f"{mj['mass_matrix_max_abs_difference']:.1e} (kg·m², kg; largest entry "
                   f"{mj['mass_matrix_scale']:.3g}); closure violation during the replay ≤ "
                   f"{mj['replay_closure_violation_m']:.1e} m."),
-        Figure("mujoco_validation.png", "Top: efforts of M1–M4 along the paper-like trajectory, paminsa-pin (lines) "
-               "and MuJoCo's projected inverse dynamics (markers), N·m for M1–M3 and N for M4. Bottom: the "
-               "error of MuJoCo's open-loop replay driven by our efforts, rad (θ1–θ3) and m (Z), log scale.",
+        Figure("mujoco_validation.png", "Top: efforts of M1–M4 along the paper-like trajectory, paminsa-pin "
+               "(lines) and MuJoCo's projected inverse dynamics (markers), N·m for M1–M3 and N for M4. "
+               "Bottom: the error of MuJoCo's open-loop replay driven by our efforts, rad (θ1–θ3) and m (Z), "
+               "log scale.",
                alt="MuJoCo validation"),
     ]  # fmt: skip
     return EngineSection(mj, blocks, efforts={"MuJoCo mj_inverse (projected)": (idr.t, idr.mujoco)},
@@ -153,7 +159,7 @@ def run_report(params: PaminsaParameters | None = None, out: str | Path = "repor
     """
     params = params or PaminsaParameters.paper()
     if params_source is None:
-        params_source = PAPER_SET if params == PaminsaParameters.paper() else "a parameter set given in Python"
+        params_source = PAPER_SET if params == PaminsaParameters.paper() else "a set given in Python"
     if isinstance(map_resolution, bool) or not isinstance(map_resolution, (int, np.integer)) \
             or map_resolution < 2:
         raise ValueError(f"map_resolution must be an integer ≥ 2, got {map_resolution!r}")

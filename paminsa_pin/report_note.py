@@ -38,7 +38,6 @@ REGION_TEXT = (
 )
 
 
-
 @dataclass
 class EngineSection:
     """What an optional engine adds to the report: its numbers (``report.json``), the blocks of
@@ -50,7 +49,7 @@ class EngineSection:
     errors: dict = field(default_factory=dict)
 
 
-
+#: what each map of the report shows
 MAP_TITLES = {"as_given": "the machine as given", "balanced": "balanced with 3 × joint-7 counterweights",
                "without_counterweights": "the machine with its counterweights removed"}  # fmt: skip
 
@@ -94,7 +93,7 @@ def _parameter_rows(params: PaminsaParameters) -> list[tuple[str, ...]]:
 
 
 def _definitions(n: dict) -> list:
-    count, seed = n['check_poses']['count'], n["check_poses"]["seed"]
+    count, seed = n["check_poses"]["count"], n["check_poses"]["seed"]
     return [
         Heading("Definitions"),
         Paragraph(
@@ -144,14 +143,17 @@ def _definitions(n: dict) -> list:
     ]
 
 
+def _split(values, unit3: str, unit4: str) -> str:
+    """Four actuator values as "a, b, c unit3; d unit4"."""
+    return ", ".join(fmt(x) for x in values[:3]) + f" {unit3}; {fmt(values[3])} {unit4}"
+
+
 def _statics_blocks(n: dict) -> list:
     rows = []
     for name in ("H0", "S"):
         ig, st = n["inverse_geometry"][name], n["statics"][name]
-        rows.append((name, _pose(ig["pose"]),
-                     ", ".join(fmt(x) for x in ig["q_a"][:3]) + f" rad; {fmt(ig['q_a'][3])} m",
-                     ", ".join(fmt(x) for x in st["pinocchio"][:3]) + f" N·m; {fmt(st['pinocchio'][3])} N",
-                     ", ".join(fmt(x) for x in st["paper"][:3]) + f" N·m; {fmt(st['paper'][3])} N"))  # fmt: skip
+        rows.append((name, _pose(ig["pose"]), _split(ig["q_a"], "rad", "m"),
+                     _split(st["pinocchio"], "N·m", "N"), _split(st["paper"], "N·m", "N")))
     return [
         Heading("Inverse geometry and static efforts at H0 and S"),
         Table(("pose", "p = (x, y, θ, z)", "q_a = (θ1, θ2, θ3; Z)", "τ_st Pinocchio (M1, M2, M3; M4)",
@@ -178,9 +180,8 @@ def _balancing_blocks(n: dict, params: PaminsaParameters) -> list:
         ))
     else:
         blocks.append(Paragraph(
-            f"**The machine as given is not balanced** ({cw_text}): over {region}, max |τ_st| of M1, M2, M3 "
-            "= "
-            + ", ".join(f"{x:.4g}" for x in g["max_abs_tau_Nm"]) + " N·m; the M4 force ranges from "
+            f"**The machine as given is not balanced** ({cw_text}): over {region}, max |τ_st| of M1, M2, "
+            "M3 = " + ", ".join(f"{x:.4g}" for x in g["max_abs_tau_Nm"]) + " N·m; the M4 force ranges from "
             f"{fmt(g['M4_force_range_N'][0])} to {fmt(g['M4_force_range_N'][1])} N."
         ))
     if "without_counterweights" in n:
@@ -200,9 +201,10 @@ def _balancing_blocks(n: dict, params: PaminsaParameters) -> list:
                          fmt(b["M4_force_range_N"][0]), f"{b['M4_force_spread_N']:.1e}"))
     base = "its counterweights replaced" if cw else "added to the machine"
     blocks += [
-        Table(("option", "d [m]", "mass per leg [kg]", "max |τ_st| M1–M3 [N·m]", "M4 force [N]", "M4 spread [N]"),
-              rows, caption=f"The balancing options, each one counterweight per leg ({base}; `pp.balance` "
-                            f"never adds to existing counterweights), checked over {region}."),
+        Table(("option", "d [m]", "mass per leg [kg]", "max |τ_st| M1–M3 [N·m]", "M4 force [N]",
+               "M4 spread [N]"), rows,
+              caption=f"The balancing options, each one counterweight per leg ({base}; `pp.balance` never "
+                      f"adds to existing counterweights), checked over {region}."),
         Paragraph("Columns: **option** where the counterweight sits — `joint7` a point mass at joint 7, `B3` "
                   "on bar B3 extended beyond joint 7 by **d**, `B8` on bar B8 extended beyond joint 8 by d; "
                   "**mass per leg** the counterweight of each leg; **max |τ_st| M1–M3** the largest static "
@@ -226,24 +228,24 @@ def _maps_blocks(n: dict) -> list:
               Paragraph(f"Each map shows τ_st of M1, M2 and M3 over {region_map}.")]
     for label, m in maps.items():
         if m["round_off"]:
+            scale = f"the same ±{vmax:.3g} N·m scale as the other map" if len(maps) > 1 else \
+                f"a fixed ±{vmax:.3g} N·m scale"
             what = (f"All values are round-off (≤ {max(m['max_abs_tau_Nm']):.1e} N·m): the machine is "
-                    "balanced. "
-                    "Drawn on " + (f"the same ±{vmax:.3g} N·m scale as the other map." if len(maps) > 1 else
-                                   f"a fixed ±{vmax:.3g} N·m scale."))
+                    f"balanced. Drawn on {scale}.")
         else:
+            m1 = ", ".join(f"{x:.4g}" for x in m["extrema_Nm"][0])
             what = (f"Colour scale ±{vmax:.3g} N·m (the 90th percentile of |τ_st| over the map), clipped: "
                     "the arrows of the colour bar mark values beyond it; the true extrema inside the "
-                    "boundary are "
-                    "printed under each panel (min, max of M1: " + ", ".join(f"{x:.4g}" for x in m["extrema_Nm"][0])
-                    + " N·m).")
-        blocks.append(Figure(f"fig3_{label}.png", f"Static input torques τ_st of M1–M3, {MAP_TITLES[label]}, at "
-                             f"θ = 60°, z = −0.3 m, over the workspace inside the black boundary. {what}",
-                             alt=f"torque maps, {label}"))  # fmt: skip
+                    f"boundary are printed under each panel (min, max of M1: {m1} N·m).")
+        caption = (f"Static input torques τ_st of M1–M3, {MAP_TITLES[label]}, at θ = 60°, z = −0.3 m, over "
+                   f"the workspace inside the black boundary. {what}")
+        blocks.append(Figure(f"fig3_{label}.png", caption, alt=f"torque maps, {label}"))
     rows = []
     for key, title in (("as_given", "as given"), ("without_counterweights", "counterweights removed")):
         if key in n:
             c = n[key]
-            region = f"{title}: {n['check_poses']['count']} random poses of the regular test region (all θ, z)"
+            count = n["check_poses"]["count"]
+            region = f"{title}: {count} random poses of the regular test region (all θ, z)"
             rows.append((region, *(f"{x:.4g}" for x in c["max_abs_tau_Nm"])))
     for label, m in maps.items():
         rows.append((f"{MAP_TITLES[label]}: map, whole workspace inside the boundary",
@@ -263,6 +265,19 @@ def _dynamics_blocks(n: dict, sections: dict) -> list:
     extra = [label for *_, s in sections.values() if isinstance(s, EngineSection)
              for label in (*s.efforts, *s.errors)]
     per = dy["rel_diff_paper_printed_per_actuator"]
+    caption = (
+        "Top: efforts of M1–M3 (N·m) and M4 (N) along the trajectory: Pinocchio, the paper's model corrected "
+        "(on top of it) and as printed. Bottom: |q_a − q_a,ref| of the open-loop forward replay, rad (θ1–θ3) "
+        "and m (Z), log scale." + (f" Optional engines' curves: {'; '.join(extra)}." if extra else "")
+        + f" Both rows share the time axis 0–{rp['duration_s']:g} s; the dotted line is the arrival "
+        f"({dy['duration_s']:.3g} s), after which the reference holds the final pose at rest and the replay "
+        "applies its static efforts. The replay error jumps at arrival: there the quintic's jerk drops to "
+        "zero, so the efforts' rate has a kink, and the RK4 step across it loses its order and leaves a "
+        "small velocity error (it shrinks 5–6× when dt is halved: an integration error, not a model "
+        "error; the same kink at t = 0 falls on a step boundary), which the open-loop replay then carries: "
+        "the error grows linearly, and the machine is unstable about its motion in open loop (errors grow "
+        "like e^{6t}). With sampled efforts use the tracking mode (`reference=traj`)."
+    )
     return [
         Heading("Dynamics along the paper-like trajectory (paper Figs. 6–7)"),
         Paragraph(
@@ -289,23 +304,9 @@ def _dynamics_blocks(n: dict, sections: dict) -> list:
             f"{rp['max_closure_residual_m']:.1e} m; energy balance error ≤ "
             f"{rp['max_abs_energy_error_J']:.1e} J."
         ),
-        Figure("fig6_7_dynamics.png", (
-            "Top: efforts of M1–M3 (N·m) and M4 (N) along the trajectory: Pinocchio, the paper's model "
-            "corrected (on top of it) and as printed. Bottom: |q_a − q_a,ref| of the open-loop forward "
-            "replay, rad (θ1–θ3) "
-            "and m (Z), log scale." + (f" Optional engines' curves: {'; '.join(extra)}." if extra else "")
-            + " Both rows share "
-            f"the time axis 0–{rp['duration_s']:g} s; the dotted line is the arrival ({dy['duration_s']:.3g} s), "
-            "after which the reference holds the final pose at rest and the replay applies its static efforts. "
-            "The replay error jumps at arrival: there the quintic's jerk drops to zero, so the efforts' rate has "
-            "a kink, and the RK4 step across it loses its order and leaves a small velocity error (it shrinks "
-            "5–6× when dt is halved: an integration error, not a model error; the same kink at t = 0 falls on "
-            "a step boundary), which the open-loop replay "
-            "then carries: the error grows linearly, and the machine is unstable about its motion in open loop "
-            "(errors grow like e^{6t}). With sampled efforts use the tracking mode (`reference=traj`)."),
-            alt="dynamics"),
-        Page("animation.html", "The motion in the meshcat viewer, the bars coloured by the efforts (self-contained "
-             "page, opens without a server).", height_px=520),
+        Figure("fig6_7_dynamics.png", caption, alt="dynamics"),
+        Page("animation.html", "The motion in the meshcat viewer, the bars coloured by the efforts "
+             "(self-contained page, opens without a server).", height_px=520),
     ]  # fmt: skip
 
 
@@ -326,14 +327,14 @@ def build_document(n: dict, params: PaminsaParameters, sections: dict) -> Docume
     )  # fmt: skip
     cws = [(str(i + 1), c.location, f"{c.mass:.6g}", f"{c.d:g}") for i, c in enumerate(params.counterweights)
            if c is not None]  # fmt: skip
-    doc.add(Table(("leg", "location", "mass [kg]", "d [m]"), cws, caption="Counterweights of the parameter set.")
-            if cws else Paragraph("Counterweights: none."))
+    doc.add(Table(("leg", "location", "mass [kg]", "d [m]"), cws, caption="Counterweights of the parameter "
+                  "set.") if cws else Paragraph("Counterweights: none."))
     doc.add(
         Heading("Model"),
         Table(("bodies", "joints", "nq", "nv", "closures", "closure rows", "independent rows", "mobility",
                "total mass [kg]"),
-              [(str(m["bodies"]), str(m["joints"]), str(m["nq"]), str(m["nv"]), str(m["closures"]),
-                str(m["closure_rows"]), str(m["independent_rows"]), str(m["mobility"]), fmt(m["total_mass_kg"]))],
+              [(*(str(m[k]) for k in ("bodies", "joints", "nq", "nv", "closures", "closure_rows",
+                                      "independent_rows", "mobility")), fmt(m["total_mass_kg"]))],
               caption="The Pinocchio model of the machine."),
         Paragraph("Columns: **bodies**, **joints** of the kinematic tree (URDF); **nq**, **nv** its "
                   "configuration and velocity dimensions; **closures** the point-anchor constraints that "
