@@ -17,12 +17,16 @@ from pathlib import Path
 
 @dataclass(frozen=True)
 class Heading:
+    """A section heading: ``text`` at ``level`` (2 = section, 3 = subsection; 1 is the title)."""
+
     text: str
     level: int = 2
 
 
 @dataclass(frozen=True)
 class Paragraph:
+    """A paragraph of text (inline marks allowed)."""
+
     text: str
 
 
@@ -55,10 +59,14 @@ class Page:
 
 @dataclass
 class Document:
+    """A titled list of blocks (:class:`Heading`, :class:`Paragraph`, :class:`Table`,
+    :class:`Figure`, :class:`Page`), in reading order."""
+
     title: str
     blocks: list = field(default_factory=list)
 
     def add(self, *blocks) -> None:
+        """Append blocks at the end."""
         self.blocks.extend(blocks)
 
 

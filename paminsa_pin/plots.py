@@ -46,11 +46,26 @@ def _extend(lo: float, hi: float, vmax: float) -> str:
 def torque_map_figure(tmap: TorqueMap, title: str = "", vmax: float | None = None, path=None, note: str = ""):
     """One panel per rotating actuator (M1–M3), one shared colour scale, workspace boundary drawn.
 
-    ``vmax`` (N·m) bounds the colour scale (default: :func:`default_vmax`). Values beyond it are
-    drawn in the end colours and the colour bar gets overflow arrows (its ``extend``); the true
-    extrema over the valid part of the map (inside the black boundary) are printed under each
-    panel, and ``note`` under the figure. Returns the :class:`~matplotlib.figure.Figure`, or
-    the written PNG's Path when ``path`` is given.
+    Parameters
+    ----------
+    tmap : TorqueMap
+        The map (efforts in N·m).
+    title : str
+        Figure title (default: the map's θ and z).
+    vmax : float, optional
+        Bound of the colour scale ±vmax, N·m (default: :func:`default_vmax`). Values beyond it
+        are drawn in the end colours and the colour bar gets overflow arrows (its ``extend``);
+        the true extrema over the valid part of the map (inside the black boundary) are printed
+        under each panel.
+    path : str or Path, optional
+        Write a PNG there.
+    note : str
+        A line printed under the figure (e.g. what the scale clips, or that the values are round-off).
+
+    Returns
+    -------
+    matplotlib.figure.Figure or Path
+        The figure, or the written PNG's path when ``path`` is given.
     """
     tau = tmap.tau[..., :3]
     if vmax is None:
@@ -99,8 +114,15 @@ def efforts_figure(t, curves: dict, error=None, error_t=None, title: str = "", p
         End of the motion, s (default: ``t[-1]``): a dotted line on every panel.
     t_end : float, optional
         Right end of the common time axis, s (default: the latest time of any curve or error).
+    title : str
+        Figure title.
+    path : str or Path, optional
+        Write a PNG there.
 
-    Returns the :class:`~matplotlib.figure.Figure`, or the written PNG's Path when ``path`` is given.
+    Returns
+    -------
+    matplotlib.figure.Figure or Path
+        The figure, or the written PNG's path when ``path`` is given.
     """
     errors = {} if error is None else error if isinstance(error, dict) else {"replay": (error_t, error)}
     rows = 2 if errors else 1

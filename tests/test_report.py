@@ -104,7 +104,8 @@ def _table_rows(md: str, first_cell: str) -> list[list[str]]:
 def test_states_parameter_set_definitions_and_units(report, params):
     out, n = report
     md = (out / "report.md").read_text()
-    assert "Parameter set: **the paper's Appendix-4 set" in md and n["params_source"] == report_module.PAPER_SET
+    assert n["params_source"] == report_module.PAPER_SET
+    assert "Parameter set: **the paper's Appendix-4 set" in md
     for term in ("**H0**", "**S**", "**τ_st**", "**M1, M2, M3**", "**M4**", "**Regular test region**",
                  "**M4 spread**"):
         assert term in md, term
@@ -138,7 +139,8 @@ def test_every_maximum_states_its_region(report, robot):
     m = n["maps"]["as_given"]
     assert m["colour_bound_Nm"] == pytest.approx(default_vmax(tmap), rel=1e-12)  # 46.9 N·m, clipped:
     assert max(m["max_abs_tau_Nm"]) > m["colour_bound_Nm"]
-    assert f"Colour scale ±{m['colour_bound_Nm']:.3g} N·m (the 90th percentile of |τ_st| over the map), clipped" in md
+    bound = m["colour_bound_Nm"]
+    assert f"Colour scale ±{bound:.3g} N·m (the 90th percentile of |τ_st| over the map), clipped" in md
     assert "min, max of M1: " + ", ".join(f"{x:.4g}" for x in map_extrema(tmap)[0]) + " N·m" in md
 
 
@@ -179,7 +181,8 @@ def test_plots_leaves_the_backend_alone():
     code = ("import matplotlib; import paminsa_pin.plots, paminsa_pin.report, sys; "
             "print(matplotlib.get_backend(), 'matplotlib.pyplot' in sys.modules)")
     env = {**os.environ, "MPLBACKEND": "svg"}
-    proc = subprocess.run([sys.executable, "-c", code], check=False, capture_output=True, text=True, env=env, timeout=120)
+    proc = subprocess.run([sys.executable, "-c", code], check=False, capture_output=True, text=True, env=env,
+                          timeout=120)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.split() == ["svg", "False"]
 
@@ -188,7 +191,9 @@ _PROBE = """<script>
 window.__errors = [];
 window.__frames = [];  // iframes that fired "load" (watched from the moment the parser inserts them)
 new MutationObserver(function (records) { records.forEach(function (r) { r.addedNodes.forEach(function (n) {
-  if (n.tagName === "IFRAME") n.addEventListener("load", function () { window.__frames.push(n.getAttribute("src")); });
+  if (n.tagName === "IFRAME") {
+    n.addEventListener("load", function () { window.__frames.push(n.getAttribute("src")); });
+  }
 }); }); }).observe(document.documentElement, {childList: true, subtree: true});
 window.addEventListener("error", function (e) { window.__errors.push(String(e.message || e.type)); }, true);
 window.addEventListener("load", function () {
@@ -214,7 +219,8 @@ def test_html_renders_in_chromium(report, chromium, tmp_path):
     probe = out / "_probe.html"  # beside the report, so that its relative iframe resolves
     probe.write_text(page.replace("<head>", "<head>" + _PROBE, 1))
     try:
-        cmd = [chromium, "--headless", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+        cmd = [chromium, "--headless", "--no-sandbox", "--use-angle=swiftshader",
+               "--enable-unsafe-swiftshader",
                "--disable-background-networking", "--disable-component-update", "--disable-sync",
                "--no-first-run", "--disable-quic", f"--user-data-dir={tmp_path / 'profile'}",
                "--virtual-time-budget=5000", "--enable-logging=stderr", "--v=0", "--dump-dom",
@@ -258,7 +264,8 @@ def test_balanced_file_is_reported_as_balanced(tmp_path, params):
     assert g["counterweight_mass_kg"] == pytest.approx(3 * 2.783, abs=3e-3)
     assert n["without_counterweights"]["max_abs_tau_M1_M3_Nm"] == pytest.approx(21.66, abs=5e-3)
     # the options replace the file's counterweights: the same masses as for the unbalanced set
-    assert n["balancing"]["joint7"]["mass_per_leg_kg"] == pytest.approx(balanced.counterweights[0].mass, rel=1e-15)
+    mass = balanced.counterweights[0].mass
+    assert n["balancing"]["joint7"]["mass_per_leg_kg"] == pytest.approx(mass, rel=1e-15)
     assert set(n["maps"]) == {"as_given", "without_counterweights"}
     assert n["maps"]["as_given"]["round_off"] and not n["maps"]["without_counterweights"]["round_off"]
     # the round-off map is drawn on the unbalanced map's scale, not auto-scaled on its noise
