@@ -41,7 +41,7 @@ from .visualize import Viewer
 REFERENCE_POSE = np.array([0.05, -0.03, np.pi / 3, -0.3])
 BALANCING_OPTIONS = (("joint7", None), ("B3", 0.05), ("B3", 0.10), ("B8", 0.10))
 #: the name of the paper's parameter set in the report
-PAPER_SET = "the paper's Appendix-4 set (typos corrected; PaminsaParameters.paper())"
+PAPER_SET = "the paper's Appendix-4 set, typos corrected (PaminsaParameters.paper())"
 #: static M1–M3 torques below this are round-off (the bound of the balancing tests), N·m
 ROUND_OFF_NM = 1e-9
 #: the random poses of the regular region used for the statics and balancing checks

@@ -322,8 +322,8 @@ def build_document(n: dict, params: PaminsaParameters, sections: dict) -> Docume
         *_definitions(n),
         Heading("Parameters"),
         Table(("name", "value", "unit", "meaning"), _parameter_rows(params),
-              caption=f"Every parameter of the machine ({n['params_source']}); inertias about the centre of "
-                      "mass."),
+              caption=f"Every parameter of the machine — {n['params_source']}; inertias about the centre "
+                      "of mass."),
     )  # fmt: skip
     cws = [(str(i + 1), c.location, f"{c.mass:.6g}", f"{c.d:g}") for i, c in enumerate(params.counterweights)
            if c is not None]  # fmt: skip
