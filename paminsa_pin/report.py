@@ -109,6 +109,10 @@ def _installed(module: str) -> bool:
 # ---------------------------------------------------------------------------- the atomic folder
 def _check_out(out: Path) -> None:
     """Refuse an ``out`` that the report would wrongly replace (before any work)."""
+    cwd = Path.cwd().resolve()
+    if out.resolve() == cwd or out.resolve() in cwd.parents:
+        raise IsADirectoryError(21, "is the current folder or contains it, and the report replaces its folder "
+                                    "as a whole: choose another folder", str(out))
     if out.exists() and not out.is_dir():
         raise NotADirectoryError(20, "exists and is not a folder", str(out))
     if out.is_dir() and any(out.iterdir()) and not (out / "report.json").exists():
@@ -166,7 +170,7 @@ def run_report(params: PaminsaParameters | None = None, out: str | Path = "repor
     unknown = set(engines or ()) - set(ENGINES)
     if unknown:
         raise ValueError(f"unknown engine(s) {sorted(unknown)}; known: {sorted(ENGINES)}")
-    out = Path(out)
+    out = Path(out).resolve()
     _check_out(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_name(f".{out.name}.partial-{secrets.token_hex(4)}")

@@ -308,3 +308,10 @@ def test_refuses_to_replace_other_folders_before_any_work(tmp_path, monkeypatch)
     with pytest.raises(ValueError, match="unknown engine"):
         report_module.run_report(out=tmp_path / "r", engines=("adams",), progress=False)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.txt"]
+    (tmp_path / "r").mkdir()
+    (tmp_path / "r" / "report.json").write_text("{}")  # a report folder, but the current one
+    monkeypatch.chdir(tmp_path / "r")
+    for out in (".", tmp_path):
+        with pytest.raises(IsADirectoryError, match="current folder"):
+            report_module.run_report(out=out, progress=False)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.txt", "r"]
