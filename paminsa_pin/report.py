@@ -1,8 +1,24 @@
-"""The main job: the whole analysis of one design, as figures, a JSON of numbers and report.md."""
+"""The main job: the whole analysis of one design as an engineering note — ``report.md``, a
+self-contained ``report.html``, the figures, the animation and ``report.json`` (the numbers).
+
+The folder is written atomically: everything goes into a hidden sibling folder that replaces
+``out`` only once the report is complete; an error or Ctrl-C leaves ``out`` as it was.
+
+Optional engines (MuJoCo today) are entries of :data:`ENGINES`: a function
+``(robot, trajectory, folder) -> EngineSection`` that writes its figure into ``folder`` and returns
+its numbers, the blocks of its section and any curves for the efforts figure. An engine runs when
+its module is installed; otherwise its section says it was skipped and why. Adding another
+(e.g. ``paminsa_pin.exudyn_engine``) is one function and one entry.
+"""
 
 from __future__ import annotations
 
+import contextlib
+import importlib.util
+import io
 import json
+import secrets
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -10,45 +26,199 @@ from tqdm.auto import tqdm
 
 from . import simulation, trajectory
 from .balancing import balance
-from .geometry import regular_region_poses
-from .maps import static_torque_map
-from .geometry import NOMINAL_POSE
+from .document import Figure, Paragraph, Table, to_html, to_markdown
+from .exceptions import ParameterError
+from .geometry import NOMINAL_POSE, REGULAR_REGION, regular_region_poses
+from .maps import TorqueMap, static_torque_map
 from .robot import Paminsa
 from .paper import PaperModel
 from .parameters import PaminsaParameters
-from .plots import default_vmax, efforts_figure, torque_map_figure
-from .validate import comparison_figure, run_validation
+from .plots import ACTUATORS, default_vmax, efforts_figure, map_extrema, torque_map_figure
+from .report_note import MAP_TITLES, EngineSection, build_document, pct
 from .visualize import Viewer
 
 #: the specification's second reference pose S (x, y, θ, z), m and rad
 REFERENCE_POSE = np.array([0.05, -0.03, np.pi / 3, -0.3])
 BALANCING_OPTIONS = (("joint7", None), ("B3", 0.05), ("B3", 0.10), ("B8", 0.10))
+#: the name of the paper's parameter set in the report
+PAPER_SET = "the paper's Appendix-4 set, typos corrected (PaminsaParameters.paper())"
+#: static M1–M3 torques below this are round-off (the bound of the balancing tests), N·m
+ROUND_OFF_NM = 1e-9
+#: the random poses of the regular region used for the statics and balancing checks
+CHECK_POSES, CHECK_SEED = 500, 1
+#: the Fig.-3 slice (rad, m) and the half-width of its central square, m
+MAP_THETA, MAP_Z, MAP_SQUARE = np.pi / 3, -0.3, 0.15
+REPLAY_DURATION, REPLAY_DT = 2.0, 1e-3  # s
 
 
-def _rel(a: np.ndarray, b: np.ndarray) -> float:
-    """Largest |a − b| per actuator relative to the actuator's peak |b|, over all actuators."""
-    return float(np.max(np.abs(a - b).max(axis=0) / np.abs(b).max(axis=0)))
+def _rel(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Largest |a − b| per actuator relative to the actuator's peak |b|, (4,)."""
+    return np.abs(a - b).max(axis=0) / np.abs(b).max(axis=0)
+
+
+# ---------------------------------------------------------------------------- optional engines
+def _mujoco_section(robot: Paminsa, traj, folder: Path) -> EngineSection:
+    from .validate import comparison_figure, run_validation
+
+    results = run_validation(robot, traj, with_pd=False)
+    mj = results.summary()
+    comparison_figure(results, folder / "mujoco_validation.png")
+    idr, rep = results.inverse_dynamics, results.replay
+    rows = [
+        ((f"MuJoCo `mj_inverse`, projected with its own constraint Jacobian, vs ours "
+         f"({mj['inverse_dynamics_samples']} samples): largest |Δτ| / peak |τ|"),
+         *(pct(x) for x in mj["inverse_dynamics_relative_error"])),
+        ((f"MuJoCo replay driven by our efforts ({'open loop' if mj['replay_feedback'] == 'none' else 'PD'}, "
+          "RK4, "
+         f"h = {mj['replay_timestep_s']:g} s, {rep.t[-1]:g} s): max |q_a − q_a,ref| [rad, rad, rad, m]"),
+         *(f"{x:.1e}" for x in mj["replay_max_error"])),
+    ]  # fmt: skip
+    blocks = [
+        Paragraph("MuJoCo plays the role ADAMS plays in the paper: an independent engine reading the same "
+                  "machine (exported as MJCF, `paminsa mjcf`), whose loops are closed by equality "
+                  "constraints."),
+        Table(("comparison", *ACTUATORS), rows,
+              caption="MuJoCo against paminsa-pin along the paper-like trajectory."),
+        Paragraph("The MJCF model read back by Pinocchio: mass matrix max |ΔM| = "
+                  f"{mj['mass_matrix_max_abs_difference']:.1e} (kg·m², kg; largest entry "
+                  f"{mj['mass_matrix_scale']:.3g}); closure violation during the replay ≤ "
+                  f"{mj['replay_closure_violation_m']:.1e} m."),
+        Figure("mujoco_validation.png", "Top: efforts of M1–M4 along the paper-like trajectory, paminsa-pin "
+               "(lines) and MuJoCo's projected inverse dynamics (markers), N·m for M1–M3 and N for M4. "
+               "Bottom: the error of MuJoCo's open-loop replay driven by our efforts, rad (θ1–θ3) and m (Z), "
+               "log scale.",
+               alt="MuJoCo validation"),
+    ]  # fmt: skip
+    return EngineSection(mj, blocks, efforts={"MuJoCo mj_inverse (projected)": (idr.t, idr.mujoco)},
+                         errors={f"MuJoCo replay (RK4, h = {rep.timestep:g} s)": (rep.t, rep.error)})
+
+
+#: the optional engines: key → (section title, the module it needs, the pip extra, the function).
+#: Each runs when its module imports (or when named in ``run_report(engines=...)``); otherwise its
+#: section says it was skipped and why.
+ENGINES = {
+    "mujoco": ("MuJoCo cross-validation (the role of ADAMS in the paper)", "mujoco", "mujoco",
+               _mujoco_section),
+}
+
+
+def _installed(module: str) -> bool:
+    return importlib.util.find_spec(module) is not None
+
+
+# ---------------------------------------------------------------------------- the atomic folder
+def _check_out(out: Path) -> None:
+    """Refuse an ``out`` that the report would wrongly replace (before any work)."""
+    cwd = Path.cwd().resolve()
+    if out.resolve() == cwd or out.resolve() in cwd.parents:
+        raise IsADirectoryError(21, "is the current folder or contains it, and the report replaces its folder "
+                                    "as a whole: choose another folder", str(out))
+    if out.exists() and not out.is_dir():
+        raise NotADirectoryError(20, "exists and is not a folder", str(out))
+    if out.is_dir() and any(out.iterdir()) and not (out / "report.json").exists():
+        raise FileExistsError(17, "exists, is not empty and is not a paminsa report folder (no report.json); "
+                                  "it would be replaced: choose another folder", str(out))
+
+
+def _replace(tmp: Path, out: Path) -> None:
+    """Rename ``tmp`` onto ``out``; an existing ``out`` is moved aside first and removed last."""
+    if not out.exists():
+        tmp.rename(out)
+        return
+    old = tmp.with_name(tmp.name + ".old")
+    out.rename(old)
+    try:
+        tmp.rename(out)
+    except BaseException:
+        old.rename(out)
+        raise
+    shutil.rmtree(old)
 
 
 def run_report(params: PaminsaParameters | None = None, out: str | Path = "report", *,
-               map_resolution: int = 200, progress: bool = True, with_mujoco: bool | None = None) -> dict:
-    """Run every analysis and write its files into ``out``; return the numbers (SI units).
+               params_source: str | None = None, map_resolution: int = 200, progress: bool = True,
+               engines: tuple[str, ...] | None = None) -> dict:
+    """Run every analysis and write the report folder ``out``; return the numbers (SI units).
 
-    Files: ``report.md``, ``report.json``, ``fig3_unbalanced.png``, ``fig3_balanced.png``,
-    ``fig6_7_dynamics.png``, ``animation.html`` and, with MuJoCo installed,
-    ``mujoco_validation.png``.
+    Parameters
+    ----------
+    params : PaminsaParameters, optional
+        The machine (default: the paper's set). It is reported as given: a balanced set stays
+        balanced, its counterweights are never balanced again.
+    out : str or Path
+        The report folder. It is written atomically (a hidden sibling folder renamed onto it at
+        the end); an existing report folder is replaced, any other non-empty folder is refused.
+    params_source : str, optional
+        How the parameters were obtained, named in the report (e.g. the TOML file name; default:
+        the paper's Appendix-4 set, or "given in Python").
+    map_resolution : int
+        Grid points per axis of the Fig.-3 maps (≥ 2).
+    progress : bool
+        Show a progress bar.
+    engines : tuple of str, optional
+        Optional engines to run (keys of :data:`ENGINES`); default: every one installed.
+
+    Files: ``report.md``, ``report.html`` (self-contained), ``report.json``, ``fig3_*.png``,
+    ``fig6_7_dynamics.png``, ``animation.html`` and each engine's figure.
     """
     params = params or PaminsaParameters.paper()
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    steps = ["model", "statics", "balancing", "maps", "dynamics", "replay", "animation", "mujoco"]
+    if params_source is None:
+        params_source = PAPER_SET if params == PaminsaParameters.paper() else "a set given in Python"
+    if isinstance(map_resolution, bool) or not isinstance(map_resolution, (int, np.integer)) \
+            or map_resolution < 2:
+        raise ValueError(f"map_resolution must be an integer ≥ 2, got {map_resolution!r}")
+    unknown = set(engines or ()) - set(ENGINES)
+    if unknown:
+        raise ValueError(f"unknown engine(s) {sorted(unknown)}; known: {sorted(ENGINES)}")
+    out = Path(out).resolve()
+    _check_out(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(f".{out.name}.partial-{secrets.token_hex(4)}")
+    tmp.mkdir()
+    try:
+        numbers = _write(params, params_source, tmp, map_resolution, progress, engines)
+        _replace(tmp, out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return numbers
+
+
+# ---------------------------------------------------------------------------- the analyses
+def _statics_check(machine: Paminsa, poses: np.ndarray) -> dict:
+    tau = machine.static_torques(poses)
+    return {
+        "max_abs_tau_Nm": np.abs(tau[:, :3]).max(axis=0).tolist(),
+        "max_abs_tau_M1_M3_Nm": float(np.abs(tau[:, :3]).max()),
+        "M4_force_range_N": [float(tau[:, 3].min()), float(tau[:, 3].max())],
+        "M4_force_spread_N": float(np.ptp(tau[:, 3])),
+    }
+
+
+def _map_numbers(tmap: TorqueMap) -> dict:
+    X, Y = np.meshgrid(tmap.x, tmap.y)
+    square = (np.abs(X) <= MAP_SQUARE) & (np.abs(Y) <= MAP_SQUARE) & tmap.valid
+    return {
+        "extrema_Nm": map_extrema(tmap).tolist(),
+        "max_abs_tau_Nm": [tmap.max_abs(j) for j in range(3)],
+        "max_abs_tau_central_square_Nm": [float(np.abs(tmap.tau[..., j].data[square]).max()) if square.any()
+                                          else float("nan") for j in range(3)],
+        "valid_fraction": float(tmap.valid.mean()),
+    }  # fmt: skip
+
+
+def _write(params, params_source, folder: Path, map_resolution, progress, engines) -> dict:
+    steps = ["model", "statics", "balancing", "maps", "dynamics", "engines", "replay", "animation", "report"]
     bar = tqdm(steps, desc="paminsa report", disable=not progress)
-    numbers: dict = {"parameters": params.to_dict()}
+    n: dict = {"params_source": params_source, "parameters": params.to_dict(),
+               "map_resolution": map_resolution,
+               "round_off_Nm": ROUND_OFF_NM, "map_square_m": MAP_SQUARE}
     files: dict[str, str] = {}
 
-    bar.set_postfix_str("model"); robot = Paminsa(params)  # noqa: E702
-    numbers["model"] = robot.summary()
-    numbers["inverse_geometry"] = {
+    bar.set_postfix_str("model")
+    robot = Paminsa(params)
+    n["model"] = robot.summary()
+    n["inverse_geometry"] = {
         "H0": {"pose": NOMINAL_POSE.tolist(), "q_a": robot.inverse_geometry(NOMINAL_POSE).tolist()},
         "S": {"pose": REFERENCE_POSE.tolist(), "q_a": robot.inverse_geometry(REFERENCE_POSE).tolist()},
     }
@@ -58,43 +228,61 @@ def run_report(params: PaminsaParameters | None = None, out: str | Path = "repor
     paper = PaperModel(params)
     poses = np.vstack([NOMINAL_POSE, REFERENCE_POSE])
     tau_pin, tau_paper = robot.static_torques(poses), paper.static_torques(poses)
-    numbers["statics"] = {
-        name: {"pinocchio": tau_pin[i].tolist(), "paper": tau_paper[i].tolist()} for i, name in enumerate(("H0", "S"))
+    n["statics"] = {
+        name: {"pinocchio": tau_pin[i].tolist(), "paper": tau_paper[i].tolist()}
+        for i, name in enumerate(("H0", "S"))
     }
     bar.update()
 
     bar.set_postfix_str("balancing")
-    check = regular_region_poses(params, 500, seed=1)
+    check = regular_region_poses(params, CHECK_POSES, seed=CHECK_SEED)
+    n["check_poses"] = {"region": [list(r) for r in REGULAR_REGION], "count": CHECK_POSES, "seed": CHECK_SEED}
+    n["as_given"] = {**_statics_check(robot, check), "counterweight_mass_kg": params.counterweight_mass}
+    n["as_given"]["balanced"] = n["as_given"]["max_abs_tau_M1_M3_Nm"] <= ROUND_OFF_NM
+    base = params.replace(counterweights=(None, None, None))
+    has_cw = params.counterweight_mass > 0
+    base_robot = Paminsa(base) if has_cw else robot
+    if has_cw:
+        n["without_counterweights"] = _statics_check(base_robot, check)
     balanced = {}  # key -> the balanced machine
     for option, d in BALANCING_OPTIONS:
-        bp = balance(params, option, d)
         key = option if d is None else f"{option}@{d:g}"
+        try:
+            bp = balance(params, option, d)  # replaces any counterweight of params
+        except ParameterError as exc:
+            n.setdefault("balancing", {})[key] = {"option": option, "d_m": d, "error": str(exc)}
+            continue
         balanced[key] = Paminsa(bp)
-        tau = balanced[key].static_torques(check)
-        numbers.setdefault("balancing", {})[key] = {
+        n.setdefault("balancing", {})[key] = {
             "option": option, "d_m": d, "mass_per_leg_kg": bp.counterweights[0].mass,
-            "added_mass_kg": bp.counterweight_mass, "max_abs_tau_M1_M3_Nm": float(np.abs(tau[:, :3]).max()),
-            "M4_force_N": float(tau[:, 3].mean()), "M4_force_spread_N": float(np.ptp(tau[:, 3])),
+            "added_mass_kg": bp.counterweight_mass, **_statics_check(balanced[key], check),
         }  # fmt: skip
-    tau = robot.static_torques(check)
-    numbers["unbalanced"] = {
-        "max_abs_tau_M1_M3_Nm": float(np.abs(tau[:, :3]).max()),
-        "M4_force_range_N": [float(tau[:, 3].min()), float(tau[:, 3].max())],
-    }
     bar.update()
 
     bar.set_postfix_str("maps")
-    maps = {}
-    for label, machine in (("unbalanced", robot), ("balanced", balanced["joint7"])):
-        maps[label] = static_torque_map(np.pi / 3, -0.3, resolution=map_resolution, robot=machine, progress=False)
-    vmax = default_vmax(maps["unbalanced"])  # one colour scale for both maps
+    machines = {"as_given": robot}
+    if n["as_given"]["balanced"] and has_cw:
+        machines["without_counterweights"] = base_robot
+    elif not n["as_given"]["balanced"] and "joint7" in balanced:
+        machines["balanced"] = balanced["joint7"]
+    maps = {label: static_torque_map(MAP_THETA, MAP_Z, resolution=map_resolution, robot=m, progress=False)
+            for label, m in machines.items()}  # fmt: skip
+    n["maps"] = {label: _map_numbers(tmap) for label, tmap in maps.items()}
+    for label in maps:
+        n["maps"][label]["round_off"] = max(n["maps"][label]["max_abs_tau_Nm"]) <= ROUND_OFF_NM
+    live = [default_vmax(maps[k]) for k in maps if not n["maps"][k]["round_off"]]
+    vmax = max(live) if live else 1.0  # one colour scale for every map; fixed when all are round-off
     for label, tmap in maps.items():
-        path = out / f"fig3_{label}.png"
-        torque_map_figure(tmap, f"Static input torques ({label}), θ = 60°, z = −0.3 m", vmax=vmax, path=path)
+        note = (f"All |τ_st| of M1–M3 ≤ {max(n['maps'][label]['max_abs_tau_Nm']):.1e} N·m: round-off, the "
+                f"machine is balanced (drawn on a {'shared' if live else 'fixed'} ±{vmax:.3g} N·m scale)."
+                if n["maps"][label]["round_off"] else
+                f"Colours clipped at ±{vmax:.3g} N·m (arrows on the colour bar); the true extrema inside the "
+                "boundary are printed under each panel.")  # fmt: skip
+        n["maps"][label]["colour_bound_Nm"] = vmax
+        path = folder / f"fig3_{label}.png"
+        torque_map_figure(tmap, f"Static input torques, {MAP_TITLES[label]}, θ = 60°, z = −0.3 m", vmax=vmax,
+                          path=path, note=note)
         files[f"fig3_{label}"] = path.name
-        numbers.setdefault("maps", {})[label] = {
-            "max_abs_tau_Nm": [tmap.max_abs(j) for j in range(3)], "valid_fraction": float(tmap.valid.mean()),
-        }  # fmt: skip
     bar.update()
 
     bar.set_postfix_str("dynamics")
@@ -102,150 +290,78 @@ def run_report(params: PaminsaParameters | None = None, out: str | Path = "repor
     tau_id = robot.inverse_dynamics(traj.pose, traj.pose_dot, traj.pose_ddot)
     tau_pc = paper.inverse_dynamics(traj.pose, traj.pose_dot, traj.pose_ddot)
     tau_pp = PaperModel(params, corrected=False).inverse_dynamics(traj.pose, traj.pose_dot, traj.pose_ddot)
-    numbers["dynamics"] = {
-        "duration_s": traj.duration, "samples": len(traj), "peak_linear_acceleration_mps2": traj.peak_linear_acceleration,
+    n["dynamics"] = {
+        "duration_s": traj.duration, "samples": len(traj),
+        "peak_linear_acceleration_mps2": traj.peak_linear_acceleration,
+        "start_pose": traj.pose[0].tolist(), "end_pose": traj.pose[-1].tolist(),
         "peak_abs_effort": np.abs(tau_id).max(axis=0).tolist(),
-        "rel_diff_paper_corrected": _rel(tau_pc, tau_id), "rel_diff_paper_printed": _rel(tau_pp, tau_id),
+        "rel_diff_paper_corrected": float(_rel(tau_pc, tau_id).max()),
+        "rel_diff_paper_printed": float(_rel(tau_pp, tau_id).max()),
+        "rel_diff_paper_printed_per_actuator": _rel(tau_pp, tau_id).tolist(),
     }  # fmt: skip
+    bar.update()
+
+    bar.set_postfix_str("engines")
+    sections = {}  # key -> EngineSection, or the reason it was skipped
+    for key, (_, module, extra, run) in ENGINES.items():
+        if engines is not None and key not in engines:
+            sections[key] = "not requested (`run_report(engines=...)`)"
+        elif not _installed(module):
+            sections[key] = f"the `{module}` module is not installed (`pip install paminsa-pin[{extra}]`)"
+        else:
+            sections[key] = run(robot, traj, folder)
+            n[key] = sections[key].summary
+    n["engines_skipped"] = {k: v for k, v in sections.items() if isinstance(v, str)}
     bar.update()
 
     bar.set_postfix_str("replay")
     q0, v0, _ = robot.state(traj.pose[0])
-    efforts = simulation.trajectory_efforts(robot, traj, 2.0, 1e-3)  # exact, at every RK4 stage
-    sim = simulation.simulate(robot, efforts, (q0, v0), 2.0, 1e-3)
-    ref = robot.inverse_geometry(traj.at(sim.t)[0])
-    err = sim.q_a - ref
-    numbers["replay"] = {
-        "duration_s": 2.0, "dt_s": 1e-3, "max_abs_q_a_error": float(np.abs(err).max()),
+    # the exact efforts at every RK4 stage
+    efforts = simulation.trajectory_efforts(robot, traj, REPLAY_DURATION, REPLAY_DT)
+    sim = simulation.simulate(robot, efforts, (q0, v0), REPLAY_DURATION, REPLAY_DT)
+    err = sim.q_a - robot.inverse_geometry(traj.at(sim.t)[0])
+    moving = sim.t <= traj.duration
+    n["replay"] = {
+        "duration_s": REPLAY_DURATION, "dt_s": REPLAY_DT, "max_abs_q_a_error": float(np.abs(err).max()),
+        "max_abs_q_a_error_until_arrival": float(np.abs(err[moving]).max()),
         "max_closure_residual_m": float(sim.closure_residual.max()),
         "max_abs_energy_error_J": float(np.abs(sim.energy_error).max()),
     }  # fmt: skip
-    path = out / "fig6_7_dynamics.png"
-    efforts_figure(
-        traj.t, {"Pinocchio (RNEA, closed loop)": tau_id, "paper, corrected": tau_pc, "paper, as printed": tau_pp},
-        error=err, error_t=sim.t, title="Efforts along the paper-like trajectory (1 m/s² peak), replay error below",
-        path=path,
-    )
+    state = traj.at(sim.t)  # the motion, then the final pose held at rest
+    curves = {"Pinocchio (closed-loop RNEA)": robot.inverse_dynamics(*state),
+              "paper's model, corrected": paper.inverse_dynamics(*state),
+              "paper's model, as "
+              "printed": PaperModel(params, corrected=False).inverse_dynamics(*state)}  # fmt: skip
+    errors = {f"Pinocchio replay (RK4, dt = {REPLAY_DT * 1e3:g} ms)": (sim.t, err)}
+    for s in sections.values():
+        if isinstance(s, EngineSection):
+            curves.update(s.efforts)
+            errors.update(s.errors)
+    path = folder / "fig6_7_dynamics.png"
+    efforts_figure(sim.t, curves, error=errors, arrival=traj.duration, t_end=REPLAY_DURATION, path=path,
+                   title="Efforts of M1–M4 along the paper-like trajectory (top); forward replay errors "
+                         "(bottom)")
     files["fig6_7_dynamics"] = path.name
     bar.update()
 
     bar.set_postfix_str("animation")
-    with Viewer(robot) as viewer:
+    # quiet: the live server's URL would be dead once the report is written
+    with contextlib.redirect_stdout(io.StringIO()), Viewer(robot) as viewer:
         viewer.play(traj, efforts=tau_id)
-        files["animation"] = viewer.save_html(out / "animation.html").name
+        files["animation"] = viewer.save_html(folder / "animation.html").name
     bar.update()
 
-    bar.set_postfix_str("mujoco")
-    if with_mujoco is None:
-        try:
-            import mujoco  # noqa: F401
-
-            with_mujoco = True
-        except ImportError:
-            with_mujoco = False
-    if with_mujoco:
-        results = run_validation(robot, traj, with_pd=False)
-        numbers["mujoco"] = results.summary()
-        files["mujoco_validation"] = comparison_figure(results, out / "mujoco_validation.png").name
+    bar.set_postfix_str("report")
+    for key, s in sections.items():
+        if isinstance(s, EngineSection):
+            files.update({f.file.removesuffix(".png"): f.file for f in s.blocks if isinstance(f, Figure)})
+    n["files"] = {**files, "report": "report.md", "html": "report.html"}
+    doc = build_document(n, params, {k: (*ENGINES[k][:2], s) for k, s in sections.items()})
+    (folder / "report.json").write_text(json.dumps(n, indent=2))
+    (folder / "report.md").write_text(to_markdown(doc))
+    (folder / "report.html").write_text(to_html(doc, folder))
     bar.update()
     bar.close()
-
-    numbers["files"] = files
-    (out / "report.json").write_text(json.dumps(numbers, indent=2))
-    (out / "report.md").write_text(_markdown(numbers))
-    return numbers
+    return n
 
 
-def _fmt(v, digits: int = 6) -> str:
-    """A number for the tables; round-off below 1e-12 (efforts, angles at symmetric poses) is 0."""
-    return "0" if abs(v) < 1e-12 else f"{v:.{digits}g}"
-
-
-def _markdown(n: dict) -> str:
-    m, st, dy, rp = n["model"], n["statics"], n["dynamics"], n["replay"]
-    lines = [
-        "# PAMINSA report",
-        "",
-        "Arakelian, Guégan, Briot, DETC2005-84679, computed with paminsa-pin (SI units).",
-        "",
-        "## Model",
-        "",
-        "| bodies | joints | nq | nv | closures | closure rows | independent rows | mobility | total mass [kg] |",
-        "|---|---|---|---|---|---|---|---|---|",
-        f"| {m['bodies']} | {m['joints']} | {m['nq']} | {m['nv']} | {m['closures']} | {m['closure_rows']} | "
-        f"{m['independent_rows']} | {m['mobility']} | {_fmt(m['total_mass_kg'])} |",
-        "",
-        "## Inverse geometry and static efforts",
-        "",
-        "| pose | q_a (θ1, θ2, θ3 [rad], Z [m]) | τ_st Pinocchio [N·m ×3, N] | τ_st paper [N·m ×3, N] |",
-        "|---|---|---|---|",
-    ]
-    for name in ("H0", "S"):
-        ig = n["inverse_geometry"][name]
-        lines.append(
-            f"| {name} {tuple(round(x, 4) for x in ig['pose'])} | {', '.join(_fmt(x) for x in ig['q_a'])} | "
-            f"{', '.join(_fmt(x) for x in st[name]['pinocchio'])} | {', '.join(_fmt(x) for x in st[name]['paper'])} |"
-        )
-    u = n["unbalanced"]
-    lines += [
-        "",
-        "## Balancing (paper eqs. (7)–(8)), 500 random poses",
-        "",
-        f"Unbalanced: max |τ1..3| = {_fmt(u['max_abs_tau_M1_M3_Nm'])} N·m, "
-        f"M4 force from {_fmt(u['M4_force_range_N'][0])} to {_fmt(u['M4_force_range_N'][1])} N.",
-        "",
-        "| option | d [m] | mass per leg [kg] | max abs τ1..3 [N·m] | M4 force [N] | M4 spread [N] |",
-        "|---|---|---|---|---|---|",
-    ]
-    for key, b in n["balancing"].items():
-        lines.append(
-            f"| {b['option']} | {b['d_m'] if b['d_m'] is not None else '—'} | {_fmt(b['mass_per_leg_kg'], 5)} | "
-            f"{b['max_abs_tau_M1_M3_Nm']:.2e} | {_fmt(b['M4_force_N'])} | {b['M4_force_spread_N']:.1e} |"
-        )
-    lines += [
-        "",
-        "## Torque maps (paper Fig. 3, θ = 60°, z = −0.3 m)",
-        "",
-        "![unbalanced](fig3_unbalanced.png)",
-        "",
-        "![balanced](fig3_balanced.png)",
-        "",
-        "## Dynamics along the paper-like trajectory (paper Figs. 6–7)",
-        "",
-        f"Duration {_fmt(dy['duration_s'], 4)} s, {dy['samples']} samples, peak linear acceleration "
-        f"{_fmt(dy['peak_linear_acceleration_mps2'], 10)} m/s².",
-        "",
-        "| | M1 [N·m] | M2 [N·m] | M3 [N·m] | M4 [N] |",
-        "|---|---|---|---|---|",
-        "| peak abs effort | " + " | ".join(_fmt(x, 5) for x in dy["peak_abs_effort"]) + " |",
-        "",
-        f"Paper model vs Pinocchio (largest error relative to each actuator's peak): corrected "
-        f"{dy['rel_diff_paper_corrected']:.2e}, as printed {dy['rel_diff_paper_printed']:.2e}.",
-        "",
-        f"Forward replay (RK4, dt = 1 ms, 2 s, exact efforts at every stage): max |q_a error| "
-        f"{rp['max_abs_q_a_error']:.2e}, closure residual ≤ {rp['max_closure_residual_m']:.1e} m, "
-        f"energy balance error ≤ {rp['max_abs_energy_error_J']:.1e} J.",
-        "",
-        "![dynamics](fig6_7_dynamics.png)",
-        "",
-        "The animation: [animation.html](animation.html) (self-contained, opens without a server).",
-    ]
-    if "mujoco" in n:
-        mj = n["mujoco"]
-        lines += ["", "## MuJoCo cross-validation (the role ADAMS plays in the paper)", ""]
-        rel = ", ".join(f"{x:.1e}" for x in mj["inverse_dynamics_relative_error"])
-        err = ", ".join(f"{x:.1e}" for x in mj["replay_max_error"])
-        lines += [
-            "| comparison | M1 | M2 | M3 | M4 |",
-            "|---|---|---|---|---|",
-            f"| MuJoCo mj_inverse projected vs ours, relative ({mj['inverse_dynamics_samples']} samples) | "
-            + rel.replace(", ", " | ") + " |",
-            f"| MuJoCo replay ({mj['replay_feedback']} feedback, h = {mj['replay_timestep_s']:g} s), "
-            "max abs q_a error [rad, m] | " + err.replace(", ", " | ") + " |",
-            "",
-            f"MJCF read back by Pinocchio: mass matrix max abs difference "
-            f"{mj['mass_matrix_max_abs_difference']:.1e} (scale {mj['mass_matrix_scale']:.3g}); closure "
-            f"violation during the replay ≤ {mj['replay_closure_violation_m']:.1e} m.",
-        ]
-        lines += ["", "![mujoco](mujoco_validation.png)"]
-    return "\n".join(lines) + "\n"
