@@ -341,6 +341,42 @@ def bench_naive(c: Context) -> list[dict]:
     ]
 
 
+def bench_study(c: Context) -> list[dict]:
+    """Design-study throughput: serial against the embedded LocalCluster of 2 worker processes.
+
+    Distinct designs (a Sobol sample of k, l_B4 and the counterweight option) so no design is a
+    cache hit; the cluster is timed warm (started and its workers' imports done beforehand), its
+    start-up is an item of its own.
+    """
+    from paminsa_pin import study
+    from paminsa_pin.study.runner import client_for
+
+    space = study.DesignSpace(ranges={"k": (2.5, 4.0), "l_B4": (0.55, 0.70)},
+                              choices={"balance": ["none", "joint7", "B3:0.05"]})
+    n = 8 if c.quick else 48
+    designs, warmup = space.sample(n, seed=0), space.sample(4, seed=1)
+    t0 = time.perf_counter()
+    study.run(designs, scheduler="serial", progress=False)
+    serial = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    with client_for(None, 2) as client:
+        startup = time.perf_counter() - t0
+        study.run(warmup, scheduler=client, progress=False)
+        t0 = time.perf_counter()
+        study.run(designs, scheduler=client, progress=False)
+        cluster = time.perf_counter() - t0
+    per_design = serial / n
+    return [
+        item("design study, serial", n / serial, "designs/s", 1.0, "serial throughput", None, designs=n),
+        item("design study, embedded LocalCluster of 2 workers", n / cluster, "designs/s", serial / cluster,
+             "serial throughput", ">= 1.7", designs=n),
+        item("design study, seconds per design (serial)", per_design, "s", per_design / c.rnea, "bare pin.rnea",
+             None),
+        item("design study, embedded cluster start-up (2 workers)", startup, "s", startup / per_design,
+             "seconds per design (serial)", None),
+    ]
+
+
 def bench_memory(c: Context) -> list[dict]:
     exe = shutil.which("paminsa")
     cmd = [exe] if exe else [sys.executable, "-m", "paminsa_pin.cli"]
@@ -377,6 +413,7 @@ ITEMS = [
     ("simulation", bench_simulation),
     ("context", bench_context),
     ("naive", bench_naive),
+    ("study", bench_study),
     ("memory", bench_memory),
 ]
 

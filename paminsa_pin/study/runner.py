@@ -129,7 +129,7 @@ def run(designs, *, base: PaminsaParameters | None = None, scheduler=None, worke
             for chunk in _chunks(todo, chunk_size or 1):
                 collect(evaluate_chunk(chunk, base, poses))
         elif todo:
-            with _client(scheduler, workers) as client:
+            with client_for(scheduler, workers) as client:
                 _on_dask(client, todo, base, poses, collect, chunk_size, max_in_flight)
     finally:
         bar.close()
@@ -162,8 +162,9 @@ def _check_count(name: str, value) -> None:
 
 
 @contextlib.contextmanager
-def _client(scheduler, workers: int | None):
-    """A dask.distributed Client for ``scheduler`` (see :func:`run`), closed afterwards if made here."""
+def client_for(scheduler, workers: int | None = None):
+    """A ``dask.distributed.Client`` for ``scheduler`` as :func:`run` reads it (``None``: the embedded
+    LocalCluster of ``workers`` processes; an address; a Client), closed afterwards if made here."""
     from dask.distributed import Client, LocalCluster
 
     if isinstance(scheduler, Client):
