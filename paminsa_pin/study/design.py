@@ -79,7 +79,7 @@ def parameters(design: dict, base: PaminsaParameters) -> PaminsaParameters:
 
     Raises :class:`ParameterError` where the overrides give an invalid set (the ``"invalid"`` rows).
     """
-    overrides = {name: float(value) for name, value in design.items() if name != BALANCE}
+    overrides: dict[str, Any] = {name: float(value) for name, value in design.items() if name != BALANCE}
     if BALANCE in design:
         overrides["counterweights"] = (None, None, None)
     return base.replace(**overrides)

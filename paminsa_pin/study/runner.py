@@ -109,15 +109,14 @@ def run(designs, *, base: PaminsaParameters | None = None, scheduler=None, worke
     last_write = time.monotonic()
 
     def collect(rows: list[dict]) -> None:
-        nonlocal last_write
         for row in rows:
             results[row["design_id"]] = row
         pending.extend(rows)
         bar.update(len(rows))
         if store is not None and time.monotonic() - last_write >= checkpoint_s:
-            _flush()
+            flush(store)
 
-    def _flush() -> None:
+    def flush(store: ResultStore) -> None:
         nonlocal last_write
         if pending:
             store.append(to_frame([{**fill, **row} for row in pending], variables))
@@ -134,7 +133,7 @@ def run(designs, *, base: PaminsaParameters | None = None, scheduler=None, worke
     finally:
         bar.close()
         if store is not None:
-            _flush()
+            flush(store)
     rows = [{**results[i], **fill, **d} for i, d in zip(ids, designs)]
     table = to_frame(rows, variables)
     table.attrs.update(pose_sample=poses.metadata(), evaluated=len(todo))
