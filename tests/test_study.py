@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from distributed.diagnostics.plugin import SchedulerPlugin
 
 import paminsa_pin as pp
 from paminsa_pin import study
@@ -226,7 +227,24 @@ def test_embedded_cluster_equals_serial_bit_for_bit(designs, serial):
     assert not _children() - before
 
 
+class PeakProcessing(SchedulerPlugin):
+    """Scheduler plugin: the largest number of study tasks processing at once."""
+
+    name = "peak-processing"
+
+    def __init__(self):
+        self.processing: set = set()
+        self.peak = 0
+
+    def transition(self, key, start, finish, *args, **kwargs):
+        if str(key).startswith("evaluate_chunk"):
+            (self.processing.add if finish == "processing" else self.processing.discard)(key)
+            self.peak = max(self.peak, len(self.processing))
+
+
 def test_killed_worker_every_row_once(client, designs, serial):
+    peak = PeakProcessing()
+    client.cluster.scheduler.add_plugin(peak)  # the LocalCluster's scheduler runs in this process
     pids = client.run(os.getpid)  # worker address -> pid
     victim, pid = next(iter(pids.items()))
     result: dict = {}
@@ -245,6 +263,36 @@ def test_killed_worker_every_row_once(client, designs, serial):
     assert table["design_id"].is_unique and len(table) == len(designs)
     same(table, serial)
     assert pid not in client.run(os.getpid).values()  # the nanny restarted a fresh process
+    assert 2 <= peak.peak <= 4  # 8 tasks of one design, at most max_in_flight = 4 submitted at once
+
+
+KILLER_K = 3.1415  # the design whose evaluation ends its worker process
+EVALUATE_CHUNK = runner.evaluate_chunk
+
+
+def _killing_chunk(chunk, *args):
+    """The workers' task in the next test: exits its process when its chunk holds k = KILLER_K."""
+    if any(d.get("k") == KILLER_K for d in chunk):
+        os._exit(1)
+    return EVALUATE_CHUNK(chunk, *args)
+
+
+def test_design_that_kills_its_worker_gets_a_failed_row(designs, serial, monkeypatch):
+    import dask
+    from dask.distributed import Client, LocalCluster
+
+    monkeypatch.setattr(runner, "evaluate_chunk", _killing_chunk)  # pickled by reference: workers import it
+    work = [designs[0], {"k": KILLER_K, "balance": "none"}, designs[1], designs[2]]
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}), \
+            LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                         dashboard_address=None) as cluster, Client(cluster) as c:
+        # one task in flight: the worker that dies holds the killing chunk only
+        table = study.run(work, scheduler=c, poses=POSES, progress=False, chunk_size=2, max_in_flight=1)
+    killed = table.iloc[1]
+    assert killed["status"] == "failed" and killed["k"] == KILLER_K
+    assert killed["error"].startswith("KilledWorker: the design's evaluation ended its worker process repeatedly")
+    assert all(killed[m] is pd.NA for m in study.METRICS)
+    same(table.drop(index=1).reset_index(drop=True), serial.iloc[:3].drop(columns=["l_B3", "l_B4"]))
 
 
 def test_resume_after_kill_evaluates_only_the_missing(designs, serial, tmp_path, monkeypatch):
