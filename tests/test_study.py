@@ -380,6 +380,21 @@ def test_cli_on_a_dask_scheduler_and_two_workers(study_file, serial, tmp_path):
                 proc.wait()
 
 
+def test_cli_errors(tmp_path, capsys):
+    from paminsa_pin.cli import main
+
+    assert main(["study", str(tmp_path / "missing.toml")]) == 1
+    assert "cannot read study file" in capsys.readouterr().err
+    bad = tmp_path / "bad.toml"
+    bad.write_text('[ranges]\nl_B7 = [0.1, 0.3]\n[sampling]\nn = 4\n')
+    assert main(["study", str(bad)]) == 1
+    assert "l_B7 is derived" in capsys.readouterr().err
+    ok = tmp_path / "ok.toml"
+    ok.write_text('[ranges]\nk = [2.5, 3.0]\n[sampling]\nmethod = "lhs"\nn = 2\n')
+    assert main(["study", str(ok), "--scheduler", "serial", "--workers", "2"]) == 2
+    assert "workers= sizes the embedded cluster" in capsys.readouterr().err
+
+
 # ---------------------------------------------------------------------------- summary
 def test_pareto_front_and_summary(serial, tmp_path):
     front = pareto_front(serial)
