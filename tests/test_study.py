@@ -149,6 +149,8 @@ def test_bad_spaces_and_designs_are_refused():
         study.run([{"balance": "B5:0.1"}], scheduler="serial", progress=False)
     with pytest.raises(ParameterError, match="must be a number"):
         study.evaluate({"k": "3"})
+    with pytest.raises(ValueError, match="scheduler must be None, 'serial', an address"):
+        study.run([{"k": 3.1}], scheduler="local", progress=False)
 
 
 # ---------------------------------------------------------------------------- metrics
@@ -182,6 +184,19 @@ def test_balanced_design_cancels_the_static_torques():
     assert row["m4_static_force_max"] - row["m4_static_force_min"] < 1e-9
     assert row["balancing_mass_joint7"] == pytest.approx(2.783, abs=1e-12)  # of the unbalanced machine
     assert row["peak_dynamic_torque"] < study.evaluate({})["peak_dynamic_torque"]
+
+
+def test_unbalanceable_design():
+    """A heavy joint 7 (m7 = 5 kg) makes M_p2 < 0: the joint-7 mass is negative, balancing fails."""
+    from paminsa_pin.paper.coefficients import base_coefficients
+
+    mp2 = base_coefficients(pp.PaminsaParameters.paper().replace(m7=5.0))["M_p2"]
+    assert mp2 < 0
+    row = study.evaluate({"m7": 5.0})
+    assert row["status"] == "ok" and row["balancing_mass_joint7"] == pytest.approx(3.0 * mp2 / 9.81, rel=1e-14)
+    row = study.evaluate({"m7": 5.0, "balance": "joint7"})
+    assert row["status"] == "failed"
+    assert row["error"].startswith("ParameterError: cannot balance with option 'joint7': M_p2 = ")
 
 
 def test_singularity_free_radius_is_the_fig3_boundary():

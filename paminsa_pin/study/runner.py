@@ -93,6 +93,7 @@ def run(designs, *, base: PaminsaParameters | None = None, scheduler=None, worke
         raise ValueError("no designs to evaluate")
     for name, value in (("workers", workers), ("chunk_size", chunk_size), ("max_in_flight", max_in_flight)):
         _check_count(name, value)
+    check_scheduler(scheduler)
     if workers is not None and scheduler is not None:
         raise ValueError(f"workers= sizes the embedded cluster (scheduler=None), got scheduler={scheduler!r}")
     if not (math.isfinite(checkpoint_s) and checkpoint_s >= 0):
@@ -160,12 +161,24 @@ def _check_count(name: str, value) -> None:
         raise ValueError(f"{name} must be an int ≥ 1, got {value!r}")
 
 
+def check_scheduler(scheduler) -> None:
+    """Raise ``ValueError`` unless ``scheduler`` is one :func:`run` takes (Dask imported only for a Client)."""
+    if scheduler is None or scheduler == "serial" or (isinstance(scheduler, str) and "://" in scheduler):
+        return
+    from dask.distributed import Client
+
+    if not isinstance(scheduler, Client):
+        raise ValueError(f"scheduler must be None, 'serial', an address 'tcp://host:port' or a "
+                         f"dask.distributed.Client, got {scheduler!r}")
+
+
 @contextlib.contextmanager
 def client_for(scheduler, workers: int | None = None):
     """A ``dask.distributed.Client`` for ``scheduler`` as :func:`run` reads it (``None``: the embedded
     LocalCluster of ``workers`` processes; an address; a Client), closed afterwards if made here."""
     from dask.distributed import Client, LocalCluster
 
+    check_scheduler(scheduler)
     if isinstance(scheduler, Client):
         yield scheduler
     elif scheduler is None:
@@ -173,12 +186,9 @@ def client_for(scheduler, workers: int | None = None):
         with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
                           dashboard_address=None) as cluster, Client(cluster) as client:
             yield client
-    elif isinstance(scheduler, str) and "://" in scheduler:
+    else:
         with Client(scheduler) as client:
             yield client
-    else:
-        raise ValueError(f"scheduler must be None, 'serial', an address 'tcp://host:port' or a "
-                         f"dask.distributed.Client, got {scheduler!r}")
 
 
 def _on_dask(client, todo: list[dict], base: PaminsaParameters, poses: PoseSample,
