@@ -205,11 +205,14 @@ def leg_coefficients(params: PaminsaParameters, typos: Iterable[str] = ()) -> di
 def term_weights(coefs: dict[str, np.ndarray], typos: Iterable[str] = ()) -> tuple[np.ndarray, ...]:
     """The weights ``cf`` of the generated leg functions (order ``_generated.CF_NAMES``).
 
-    T_trans = Mc1 (ẋ5² + ẏ5²) + Mc2 ż5² + Mc3 |ṗ9|² + Mc4 (ẋ5ẋ9 + ẏ5ẏ9) + Mc5 ż5ż9
-              + Mc6q Ż² + Mc6l Ż + Mc7 ż5 Ż + Mc8 θ̇_k²                                  (13)
-    T_rot   = Cpsid ψ̇² + Cphid φ̇² + θ̇_k² (Mc13 + Cspsi sin²ψ + Ccpsi cos²ψ
-              + Csphi sin²φ + Ccphi cos²φ)                                                  (14)
-    V_leg   = Mp1 z5 + Mp2 z9 + Mp3 Z + e3                                                  (11)
+    The leg's energies, eqs. (11)–(14), with these weights::
+
+        T_trans = Mc1 (ẋ5² + ẏ5²) + Mc2 ż5² + Mc3 |ṗ9|² + Mc4 (ẋ5ẋ9 + ẏ5ẏ9) + Mc5 ż5ż9
+                  + Mc6q Ż² + Mc6l Ż + Mc7 ż5 Ż + Mc8 θ̇_k²                                  (13)
+        T_rot   = Cpsid ψ̇² + Cphid φ̇² + θ̇_k² (Mc13 + Cspsi sin²ψ + Ccpsi cos²ψ
+                  + Csphi sin²φ + Ccphi cos²φ)                                                  (14)
+        V_leg   = Mp1 z5 + Mp2 z9 + Mp3 Z + e3                                                  (11)
+
     Corrected: Mc6q = M_c6, Mc6l = 0, Cphid = M_c11, Cspsi = M_c10, Csphi = M_c12; printed
     (typos eq13_Mc6, eq14_phi_dot, eq14_signs): Mc6q = 0, Mc6l = M_c6, Cphid = M_c10,
     Cspsi = −M_c10, Csphi = −M_c12.
