@@ -86,5 +86,13 @@ def escape_absolute_values(app, what, name, obj, options, lines: list[str]) -> N
             literal_indent = indent
 
 
+# ---------------------------------------------------------------------------- README links
+# The pages link to ../README.md so that they work on GitHub; in the HTML the README is the page
+# readme.md (it includes ../README.md), so those links are pointed at it.
+def readme_links(app, docname: str, source: list[str]) -> None:
+    source[0] = source[0].replace("](../README.md", "](readme.md")
+
+
 def setup(app) -> None:
     app.connect("autodoc-process-docstring", escape_absolute_values)
+    app.connect("source-read", readme_links)
