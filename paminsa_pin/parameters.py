@@ -1,7 +1,7 @@
 """Machine parameters: lengths, masses, inertias and counterweights of the PAMINSA.
 
-Names follow the paper (Appendix 4) and the specification ``paminsa-model.md`` §2: ``l_Bi`` is
-the length of bar B_i, ``m_i`` the point mass of joint i, ``m_Bi`` the mass of bar B_i,
+Names follow the paper (Appendix 4); every field, its unit and value: ``docs/parameters.md``.
+``l_Bi`` is the length of bar B_i, ``m_i`` the point mass of joint i, ``m_Bi`` the mass of bar B_i,
 ``I_Bi_XX`` / ``I_Bi_YY`` its inertia about its own axis / transversally (kg·m², about its centre
 of mass). The parallelogram lengths are derived, never stored: ``l_B8 = l_B3`` and
 ``l_B7 = l_B4 / k``.

@@ -1,6 +1,7 @@
 <?xml version="1.0"?>
 <!--
-  One pantograph leg of the PAMINSA as a kinematic TREE (specification paminsa-model.md §3).
+  One pantograph leg of the PAMINSA as a kinematic TREE (the leg: docs/pantograph.md; the tree
+  and its closures: docs/pinocchio.md).
 
   Leg plane frame (the frame of B10 at θ_k = 0 rotated by θ_k): x = u_k (from the actuator
   axis towards point 5), z = up, y = −n_k.  In-plane pins turn about (0, −1, 0) = n_k, so a
@@ -196,7 +197,7 @@
     <xacro:point_link name="closedloop${cl+2}_B" parent="leg${k}_B3" xyz="${l_B3/k_mag} ${-hinge} 0" mass="0"/>
   </xacro:macro>
 
-  <!-- counterweight of a leg (specification §6), a body of its own fixed to B3 or B8 -->
+  <!-- counterweight of a leg (docs/balancing.md), a body of its own fixed to B3 or B8 -->
   <xacro:macro name="counterweight" params="k location mass d">
     <xacro:if value="${location == 'joint7'}">
       <xacro:point_link name="leg${k}_counterweight" parent="leg${k}_B3" xyz="0 0 0" mass="${mass}"

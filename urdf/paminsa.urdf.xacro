@@ -100,7 +100,7 @@
   <xacro:property name="I_pl" value="${float($(arg I_pl))}"/>
   <xacro:property name="I_axial" value="${float($(arg I_axial))}"/>
   <xacro:property name="hinge" value="${float($(arg hinge))}"/>
-  <!-- actuator axes e_k and angles (specification §1) -->
+  <!-- actuator axes e_k and angles (docs/machine.md) -->
   <xacro:property name="ex1" value="${-sqrt(3)/2*R_b}"/>
   <xacro:property name="ey1" value="${-R_b/2}"/>
   <xacro:property name="ex2" value="${sqrt(3)/2*R_b}"/>
