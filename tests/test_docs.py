@@ -249,3 +249,16 @@ def test_python_snippets_run(page, tmp_path, monkeypatch):
     namespace: dict = {}
     for code in snippets:
         exec(compile(code, page, "exec"), namespace)  # noqa: S102  (the page's own code)
+
+
+def test_figures_script_draws_both_figures(tmp_path):
+    """docs/figures.py (which drew docs/figures/*.png) still runs on the current geometry API."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("docs_figures", DOCS / "figures.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    module.main(["--out", str(tmp_path)])
+    for name in ("top_view.png", "leg_plane.png"):
+        assert (tmp_path / name).stat().st_size > 10_000
+        assert (DOCS / "figures" / name).exists()
