@@ -262,3 +262,33 @@ def test_figures_script_draws_both_figures(tmp_path):
     for name in ("top_view.png", "leg_plane.png"):
         assert (tmp_path / name).stat().st_size > 10_000
         assert (DOCS / "figures" / name).exists()
+
+
+def test_sphinx_docstring_hook_escapes_absolute_values_only():
+    """docs/conf.py escapes |x| (read as substitutions by reST) outside literals, nothing else."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("docs_conf", DOCS / "conf.py")
+    conf = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(conf)
+    lines = [
+        "Distance |P8P5| in m, ``|kept|`` literal.",
+        "",
+        "A block::",
+        "",
+        "    |inside| stays",
+        "",
+        "After |it|.",
+        ">>> abs(-1) | 0",
+    ]
+    conf.escape_absolute_values(None, "function", "f", None, {}, lines)
+    assert lines == [
+        r"Distance \|P8P5\| in m, ``|kept|`` literal.",
+        "",
+        "A block::",
+        "",
+        "    |inside| stays",
+        "",
+        r"After \|it\|.",
+        ">>> abs(-1) | 0",
+    ]
