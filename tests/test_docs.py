@@ -239,7 +239,7 @@ def test_paper_as_printed_and_payload(robot, params):
     assert round(robot.total_mass, 3) == 20.472
 
 
-@pytest.mark.parametrize("page", ["reference-poses.md", "balancing.md"])
+@pytest.mark.parametrize("page", ["reference-poses.md", "balancing.md", "paper-model.md"])
 def test_python_snippets_run(page, tmp_path, monkeypatch):
     """The Python blocks of a page, run in order in one namespace."""
     text = (DOCS / page).read_text()
