@@ -12,7 +12,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))  # the source tree, also when the package is not installed
 
-import paminsa_pin  # after the path: the source tree first
+import paminsa_pin  # noqa: E402  (after the path: the source tree first)
 
 project = "paminsa-pin"
 author = "paminsa-pin developers"

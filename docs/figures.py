@@ -35,7 +35,8 @@ def top_view(params: PaminsaParameters, pose: np.ndarray, path: Path) -> None:
     for k in range(3):
         u = np.array([np.cos(g.beta[0, k]), np.sin(g.beta[0, k])])
         slider, out = e[k] + g.X4[0, k] * u, e[k] + g.X1[0, k] * u
-        ax.plot(*np.array([slider, out]).T, color="tab:blue", lw=1.5, label="leg planes (8 → axis → 5)" if k == 0 else None)
+        ax.plot(*np.array([slider, out]).T, color="tab:blue", lw=1.5,
+                label="leg planes (8 → axis → 5)" if k == 0 else None)
         ax.plot(*np.array([e[k], e[k] - params.l_B10 * u]).T, color="0.4", lw=4, alpha=0.5,
                 label="B10 (outboard)" if k == 0 else None)
         ax.plot(*e[k], "ko", ms=6)

@@ -33,6 +33,8 @@ class Paminsa(PaminsaModel):
     mobility : int
         nv − rank(closure Jacobian) at H0 (4).
 
+    Notes
+    -----
     See :class:`~paminsa_pin.model.PaminsaModel` for the model's attributes. Poses are
     (x, y, θ, z) in m, m, rad, m; q_a = (θ1, θ2, θ3, Z) in rad, rad, rad, m; efforts (M1, M2,
     M3, M4) in N·m, N·m, N·m, N. Every method takes one sample (4,) or a batch (N, 4) and

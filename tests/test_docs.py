@@ -139,7 +139,8 @@ def test_api_page_lists_every_public_module():
 # ---------------------------------------------------------------------------- facts the pages state
 def test_parameter_table_matches_the_paper_set():
     """docs/parameters.md has one row per PaminsaParameters field, with the paper's value."""
-    rows = dict(re.findall(r"^\| `(\w+)` \|[^|]*\|[^|]*\| ([^|]+?) \|$", (DOCS / "parameters.md").read_text(), re.MULTILINE))
+    table = (DOCS / "parameters.md").read_text()
+    rows = dict(re.findall(r"^\| `(\w+)` \|[^|]*\|[^|]*\| ([^|]+?) \|$", table, re.MULTILINE))
     paper = PaminsaParameters.paper()
     for field in dataclasses.fields(PaminsaParameters):
         value = getattr(paper, field.name)
@@ -248,7 +249,7 @@ def test_python_snippets_run(page, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     namespace: dict = {}
     for code in snippets:
-        exec(compile(code, page, "exec"), namespace)  # noqa: S102  (the page's own code)
+        exec(compile(code, page, "exec"), namespace)
 
 
 def test_figures_script_draws_both_figures(tmp_path):
@@ -292,3 +293,13 @@ def test_sphinx_docstring_hook_escapes_absolute_values_only():
         r"After \|it\|.",
         ">>> abs(-1) | 0",
     ]
+
+
+def test_the_pose_beyond_the_singular_plane_has_the_nominal_sign(params):
+    """docs/working-modes.md: past θ = 73.40° and outside the circle the sign is H0's again."""
+    pose = np.array([[0.2, -0.3, np.radians(75), -0.35]])
+    r_II = np.sqrt(params.R_b**2 + params.R_pl**2 - 2 * params.R_b * params.R_pl * np.cos(pose[0, 2]))
+    assert round(float(np.hypot(*pose[0, :2])), 3) == 0.361 and round(float(r_II), 3) == 0.338
+    assert geometry.regular_mask(params, pose, 1e4, working_mode="any")[0]
+    assert round(float(geometry.actuation_condition(params, pose)[0]), -2) == 7000
+    assert round(float(np.linalg.det(geometry.actuation_jacobian(params, pose)[0, :3, :3])), 3) == -0.073
