@@ -44,7 +44,10 @@ autosummary_imported_members = False
 autodoc_member_order = "bysource"
 autodoc_typehints = "description"
 autodoc_typehints_description_target = "documented"
-autodoc_default_options = {"members": True, "show-inheritance": True}
+# A package that re-exports names in __all__ (paminsa_pin.paper, paminsa_pin.study) shows its
+# docstring only: every object is documented once, in the module that defines it, so that
+# cross-references are never ambiguous.
+autodoc_default_options = {"members": True, "show-inheritance": True, "ignore-module-all": True}
 # The docstrings are numpydoc style; Napoleon reads them. Attributes become :ivar: fields, so a
 # dataclass field documented in its class docstring is not described twice.
 napoleon_google_docstring = False
