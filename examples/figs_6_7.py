@@ -4,7 +4,7 @@ Lagrange model (corrected and as printed), and the forward replay's tracking err
     python examples/figs_6_7.py [OUT_DIR]         # default: examples/figures
 """
 
-import sys
+import argparse
 from pathlib import Path
 
 import numpy as np
@@ -13,7 +13,10 @@ import paminsa_pin as pp
 from paminsa_pin.paper import PaperModel
 from paminsa_pin.plots import efforts_figure
 
-out = Path(sys.argv[1] if len(sys.argv) > 1 else Path(__file__).parent / "figures")
+parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+parser.add_argument("out", nargs="?", type=Path, default=Path(__file__).parent / "figures",
+                    help="folder for the figures (default: examples/figures)")
+out = parser.parse_args().out
 robot = pp.Paminsa()
 traj = pp.trajectory.paper_like(robot.params)
 args = (traj.pose, traj.pose_dot, traj.pose_ddot)

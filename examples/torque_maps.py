@@ -3,7 +3,7 @@
     python examples/torque_maps.py [OUT_DIR]      # default: examples/figures
 """
 
-import sys
+import argparse
 from pathlib import Path
 
 import numpy as np
@@ -11,7 +11,10 @@ import numpy as np
 import paminsa_pin as pp
 from paminsa_pin.plots import default_vmax, torque_map_figure
 
-out = Path(sys.argv[1] if len(sys.argv) > 1 else Path(__file__).parent / "figures")
+parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+parser.add_argument("out", nargs="?", type=Path, default=Path(__file__).parent / "figures",
+                    help="folder for the figures (default: examples/figures)")
+out = parser.parse_args().out
 params = pp.PaminsaParameters.paper()
 balanced = pp.balance(params, "joint7")
 maps = {

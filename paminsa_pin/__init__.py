@@ -9,6 +9,7 @@ Arakelian, Guégan, Briot, "Static and dynamic analysis of the PAMINSA", ASME ID
 """
 
 from . import paper, trajectory
+from ._version import __version__
 from .balancing import balance
 from .exceptions import ConvergenceError, PaminsaError, ParameterError, SingularityError, WorkspaceError
 from .maps import TorqueMap, static_torque_map
@@ -16,8 +17,6 @@ from .model import NOMINAL_POSE, Paminsa, load
 from .parameters import Counterweight, PaminsaParameters
 from .simulation import SimulationResult, simulate
 from .statics import Payload
-
-__version__ = "0.1.0"
 
 __all__ = [
     "NOMINAL_POSE",
@@ -32,6 +31,7 @@ __all__ = [
     "SingularityError",
     "TorqueMap",
     "WorkspaceError",
+    "__version__",
     "balance",
     "load",
     "paper",

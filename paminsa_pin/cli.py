@@ -1,13 +1,22 @@
 """The ``paminsa`` command: a thin layer over the API.
 
-Exit status: 0 success; 2 usage error (bad arguments, unparsable pose); 1 domain error (pose out
-of the workspace, singular configuration, invalid parameters). Errors print one line.
+Every argument is checked while parsing, before any work starts. Exit status: 0 success (and
+the end of ``view``'s serving by Ctrl-C); 2 usage error (bad arguments, unparsable pose, a bare
+angle above 2π, a file that cannot be read, an output folder that does not exist); 1 domain error
+(pose out of the workspace, singular configuration or other working mode, invalid parameters);
+130 interrupted (Ctrl-C). Errors print one line on stderr.
+
+``--json`` (where accepted) prints one object whose ``units`` entry maps each output key to its
+SI unit, or to a list of units for a vector; dimensionless ratios have the unit ``"1"``.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
+import math
+import os
 import re
 import sys
 from pathlib import Path
@@ -15,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from . import trajectory
+from ._version import __version__
 from .balancing import balance
 from .description import build_description
 from .exceptions import PaminsaError
@@ -30,6 +40,12 @@ _UNITS = {
     "angle": {"": 1.0, "rad": 1.0, "deg": np.pi / 180, "°": np.pi / 180},
 }
 _QUANTITY = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*([a-z°]*)\s*$")
+#: units of a pose (x, y, θ, z), of the actuated joints (θ1, θ2, θ3, Z) and of the efforts (M1..M4)
+POSE_UNITS = ["m", "m", "rad", "m"]
+Q_A_UNITS = ["rad", "rad", "rad", "m"]
+EFFORT_UNITS = ["N·m", "N·m", "N·m", "N"]
+#: exit status of an interrupted command (128 + SIGINT)
+INTERRUPTED = 130
 
 
 class UsageError(Exception):
@@ -37,12 +53,24 @@ class UsageError(Exception):
 
 
 def parse_quantity(text: str, kind: str) -> float:
-    """A number with an optional unit: lengths m/cm/mm, angles rad/deg/°; returns SI (m, rad)."""
+    """A number with an optional unit: lengths m/cm/mm, angles rad/deg/°; returns SI (m, rad).
+
+    A bare angle (no unit) is read in radians and refused above 2π in magnitude (``60`` is
+    almost surely meant as ``60deg``); ``60rad`` is accepted as written.
+    """
     match = _QUANTITY.match(text)
     if not match or match.group(2) not in _UNITS[kind]:
         units = ", ".join(u for u in _UNITS[kind] if u)
-        raise UsageError(f"cannot read {text.strip()!r} as a {kind} (a number, optionally with {units})")
-    return float(match.group(1)) * _UNITS[kind][match.group(2)]
+        article = "an" if kind[0] in "aeiou" else "a"
+        raise UsageError(f"cannot read {text.strip()!r} as {article} {kind} (a number, optionally with {units})")
+    number, unit = match.group(1), match.group(2)
+    value = float(number) * _UNITS[kind][unit]
+    if not math.isfinite(value):
+        raise UsageError(f"{text.strip()!r} is not a finite {kind}")
+    if kind == "angle" and not unit and abs(value) > 2 * np.pi:
+        raise UsageError(f"bare angle {number} would be {number} rad, more than 2π: write {number}deg for "
+                         f"degrees, or {number}rad if radians are meant")
+    return value
 
 
 def parse_pose(values: list[str]) -> np.ndarray:
@@ -53,23 +81,112 @@ def parse_pose(values: list[str]) -> np.ndarray:
     return np.array([parse_quantity(v, k) for v, k in zip(values, kinds)])
 
 
+# ---------------------------------------------------------------------------------- argument types
+def _number(text: str, unit: str, test, condition: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and test(value)):
+        raise argparse.ArgumentTypeError(f"must be a {condition} ({unit}), got {text.strip()!r}")
+    return value
+
+
+def _positive(unit: str):
+    def positive(text: str) -> float:
+        return _number(text, unit, lambda v: v > 0, "number > 0")
+    return positive
+
+
+def _nonnegative(unit: str):
+    def nonnegative(text: str) -> float:
+        return _number(text, unit, lambda v: v >= 0, "number ≥ 0")
+    return nonnegative
+
+
+def _finite(unit: str):
+    def finite(text: str) -> float:
+        return _number(text, unit, lambda v: True, "finite number")
+    return finite
+
+
+def _grid_points(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 2:
+        raise argparse.ArgumentTypeError(f"must be an integer ≥ 2 (grid points per axis), got {text.strip()!r}")
+    return value
+
+
+def _input_file(text: str) -> Path:
+    """A file that exists and can be read (opened here, before any work)."""
+    path = Path(text)
+    try:
+        with path.open("rb"):
+            pass
+    except OSError as exc:
+        raise argparse.ArgumentTypeError(f"cannot read {text}: {exc.strerror}") from None
+    return path
+
+
+def _writable_parent(path: Path, text: str) -> None:
+    parent = path.parent
+    if not parent.is_dir():
+        raise argparse.ArgumentTypeError(f"cannot write {text}: folder {str(parent)!r} does not exist")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise argparse.ArgumentTypeError(f"cannot write {text}: folder {str(parent)!r} is not writable")
+
+
+def _output_file(text: str) -> Path:
+    """A file to write: its folder exists and is writable; it is not a folder."""
+    path = Path(text)
+    _writable_parent(path, text)
+    if path.is_dir():
+        raise argparse.ArgumentTypeError(f"cannot write {text}: it is a folder")
+    return path
+
+
+def _output_folder(text: str) -> Path:
+    """A folder to write into: its parent exists; it is a folder if it exists."""
+    path = Path(text)
+    _writable_parent(path, text)
+    if path.exists() and not path.is_dir():
+        raise argparse.ArgumentTypeError(f"cannot write into {text}: it is a file, not a folder")
+    return path
+
+
+def _zmq_url(text: str) -> str:
+    if not text.startswith(("tcp://", "ipc://")):
+        raise argparse.ArgumentTypeError(f"must be the zmq url of a running meshcat server "
+                                         f"(like tcp://127.0.0.1:6000), got {text!r}")
+    return text
+
+
+class _PoseAction(argparse.Action):
+    """Four values ``x y theta z`` parsed into a pose (m, rad) while the arguments are read."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        setattr(namespace, self.dest, parse_pose(values))
+
+
 class _Parser(argparse.ArgumentParser):
     def error(self, message):  # one line, exit status 2
         raise UsageError(message)
 
 
-def _robot(args):
-
-    return Paminsa(_params(args))
-
-
-def _params(args):
-
+# ---------------------------------------------------------------------------------- commands
+def _params(args) -> PaminsaParameters:
     return PaminsaParameters.from_toml(args.params) if args.params else PaminsaParameters.paper()
 
 
-def _emit(args, data: dict, text: str) -> None:
-    print(json.dumps(data, indent=2) if args.json else text)
+def _robot(args) -> Paminsa:
+    return Paminsa(_params(args))
+
+
+def _emit(args, data: dict, units: dict, text: str) -> None:
+    print(json.dumps({**data, "units": units}, indent=2) if args.json else text)
 
 
 def _vec(v) -> str:
@@ -77,50 +194,57 @@ def _vec(v) -> str:
 
 
 def cmd_ik(args):
-    robot, pose = _robot(args), parse_pose(args.pose)
+    robot, pose = _robot(args), args.pose
     qa = robot.inverse_geometry(pose)
-    _emit(args, {"pose": pose.tolist(), "q_a": qa.tolist(), "units": {"q_a": ["rad", "rad", "rad", "m"]}},
+    _emit(args, {"pose": pose.tolist(), "q_a": qa.tolist()}, {"pose": POSE_UNITS, "q_a": Q_A_UNITS},
           f"pose (x, y, θ, z) = {_vec(pose)} [m, m, rad, m]\nq_a (θ1, θ2, θ3, Z) = {_vec(qa)} [rad, rad, rad, m]")
 
 
 def cmd_statics(args):
-
-    robot, pose = _robot(args), parse_pose(args.pose)
     payload = Payload(mass=args.payload_mass, offset=tuple(args.payload_offset)) if args.payload_mass else None
+    robot, pose = _robot(args), args.pose
     tau = robot.static_torques(pose, payload=payload)
-    data = {"pose": pose.tolist(), "static_torques": tau.tolist(), "units": ["N·m", "N·m", "N·m", "N"]}
+    data = {"pose": pose.tolist(), "static_torques": tau.tolist()}
+    units = {"pose": POSE_UNITS, "static_torques": EFFORT_UNITS}
     text = f"static efforts (M1, M2, M3 [N·m], M4 [N]) = {_vec(tau)}"
     if payload is None:
         paper = PaperModel(robot.params).static_torques(pose)
-        data["paper_static_torques"] = paper.tolist()
+        data["paper_static_torques"], units["paper_static_torques"] = paper.tolist(), EFFORT_UNITS
         text += f"\npaper's static model            = {_vec(paper)}"
-    _emit(args, data, text)
+    _emit(args, data, units, text)
 
 
 def cmd_balance(args):
-
+    needs_d = args.option in ("B3", "B8")
+    if needs_d and args.d is None:
+        raise UsageError(f"--option {args.option} needs --d, the counterweight's distance beyond the joint (m)")
+    if not needs_d and args.d is not None:
+        raise UsageError(f"--d applies to --option B3 or B8 only, not {args.option}")
     params = _params(args)
     balanced = balance(params, args.option, args.d)
     tau = Paminsa(balanced).static_torques(regular_region_poses(params, 200, seed=3))
     cw = balanced.counterweights[0]
     data = {"option": args.option, "d": args.d, "mass_per_leg": cw.mass, "added_mass": balanced.counterweight_mass,
             "max_abs_tau_M1_M3": float(np.abs(tau[:, :3]).max()), "M4_force": float(tau[:, 3].mean())}
+    units = {"d": "m", "mass_per_leg": "kg", "added_mass": "kg", "max_abs_tau_M1_M3": "N·m", "M4_force": "N"}
     if args.out:
         balanced.to_toml(args.out)
         data["written"] = str(args.out)
-    _emit(args, data, f"counterweight {args.option}{'' if args.d is None else f' at d = {args.d} m'}: "
+    _emit(args, data, units, f"counterweight {args.option}{'' if args.d is None else f' at d = {args.d} m'}: "
           f"{cw.mass:.6g} kg per leg ({balanced.counterweight_mass:.6g} kg added)\n"
           f"over 200 random poses: max |τ1..3| = {data['max_abs_tau_M1_M3']:.2e} N·m, "
           f"M4 force = {data['M4_force']:.6g} N" + (f"\nwritten {args.out}" if args.out else ""))
 
 
 def _trajectory(args, params):
-
     return trajectory.load_waypoints(args.trajectory, params) if args.trajectory else trajectory.paper_like(params)
 
 
-def cmd_dynamics(args):
+#: the efforts CSV: one row per sample, these columns
+EFFORTS_CSV_HEADER = "t [s],x [m],y [m],theta [rad],z [m],tau1 [N·m],tau2 [N·m],tau3 [N·m],f4 [N]"
 
+
+def cmd_dynamics(args):
     robot = _robot(args)
     traj = _trajectory(args, robot.params)
     tau = robot.inverse_dynamics(traj.pose, traj.pose_dot, traj.pose_ddot)
@@ -128,16 +252,19 @@ def cmd_dynamics(args):
     rel = float(np.max(np.abs(paper - tau).max(0) / np.maximum(np.abs(tau).max(0), 1e-300)))
     data = {"duration": traj.duration, "samples": len(traj), "peak_abs_effort": np.abs(tau).max(0).tolist(),
             "paper_rel_diff": rel}
+    units = {"duration": "s", "peak_abs_effort": EFFORT_UNITS, "paper_rel_diff": "1"}
     if args.out:
-        header = "t,x,y,theta,z,tau1,tau2,tau3,f4"
-        np.savetxt(args.out, np.column_stack([traj.t, traj.pose, tau]), delimiter=",", header=header, comments="")
+        np.savetxt(args.out, np.column_stack([traj.t, traj.pose, tau]), fmt="%.9g", delimiter=",",
+                   header=EFFORTS_CSV_HEADER, comments="", encoding="utf-8")
         data["written"] = str(args.out)
-    _emit(args, data, f"trajectory: {traj.duration:.4g} s, {len(traj)} samples\n"
+    _emit(args, data, units, f"trajectory: {traj.duration:.4g} s, {len(traj)} samples\n"
           f"peak |effort| (M1, M2, M3 [N·m], M4 [N]) = {_vec(data['peak_abs_effort'])}\n"
           f"paper model vs Pinocchio: {rel:.2e} of the peak")
 
 
 def cmd_view(args):
+    import time
+
     from .visualize import Viewer
 
     robot = _robot(args)
@@ -145,17 +272,24 @@ def cmd_view(args):
         if args.trajectory:
             viewer.play(_trajectory(args, robot.params), efforts=True)
         else:
-            viewer.display(parse_pose(args.pose) if args.pose else NOMINAL_POSE)
+            viewer.display(NOMINAL_POSE if args.pose is None else args.pose)
         if args.html:
-            print(f"written {viewer.save_html(args.html)}")
-        if args.seconds:
-            import time
-
+            print(f"written {viewer.save_html(args.html)}", flush=True)
+        if args.seconds is not None:
+            print(f"serving {viewer.url} for {args.seconds:g} s", flush=True)
             time.sleep(args.seconds)
+        elif args.url:
+            print(f"scene sent to {viewer.url} (that server keeps it)", flush=True)
+        elif not args.html:
+            print(f"serving {viewer.url} until Ctrl-C", flush=True)
+            try:
+                while True:
+                    time.sleep(3600)
+            except KeyboardInterrupt:  # the normal end of serving until Ctrl-C: exit status 0
+                print("stopped", flush=True)
 
 
 def cmd_urdf(args):
-
     desc = build_description(_params(args))
     if args.out:
         urdf, sidecar = desc.write(args.out)
@@ -165,10 +299,9 @@ def cmd_urdf(args):
 
 
 def cmd_mjcf(args):
-
     text = to_mjcf(_params(args))
     if args.out:
-        Path(args.out).write_text(text)
+        args.out.write_text(text)
         print(f"written {args.out}")
     else:
         sys.stdout.write(text)
@@ -177,53 +310,104 @@ def cmd_mjcf(args):
 def cmd_report(args):
     from .report import run_report
 
-    numbers = run_report(_params(args), args.out, map_resolution=args.resolution, progress=not args.json)
-    files = [str(Path(args.out) / f) for f in numbers["files"].values()] + [str(Path(args.out) / "report.md")]
-    _emit(args, numbers, "written:\n  " + "\n  ".join(files))
+    with contextlib.redirect_stdout(sys.stderr if args.json else sys.stdout):  # stdout: the JSON only
+        numbers = run_report(_params(args), args.out, map_resolution=args.resolution, progress=not args.json)
+    files = [str(args.out / f) for f in numbers["files"].values()] + [str(args.out / "report.md")]
+    if args.json:
+        print(json.dumps(numbers, indent=2))
+    else:
+        print("written:\n  " + "\n  ".join(files))
+
+
+# ---------------------------------------------------------------------------------- the parser
+_POSE_HELP = "platform pose x y theta z (m, m, rad, m; units accepted: 60deg, -300mm; a bare angle is ≤ 2π)"
+
+
+def _parents() -> dict[str, argparse.ArgumentParser]:
+    """The shared options: ``params`` (every subcommand) and ``json`` (where the output is data)."""
+    params = _Parser(add_help=False)
+    params.add_argument("--params", metavar="FILE.toml", type=_input_file,
+                        help="machine parameters (default: the paper's set)")
+    as_json = _Parser(add_help=False)
+    as_json.add_argument("--json", action="store_true", help="one JSON object, SI units listed under 'units'")
+    return {"params": params, "json": as_json}
+
+
+def add_report(sub, parents):
+    p = sub.add_parser("report", parents=[parents["params"], parents["json"]],
+                       help="the main job: the whole analysis into a folder")
+    p.add_argument("--out", type=_output_folder, default="report", help="output folder (default: report)")
+    p.add_argument("--resolution", type=_grid_points, default=200, help="torque-map grid points per axis (≥ 2)")
+    p.set_defaults(func=cmd_report)
+
+
+def add_ik(sub, parents):
+    p = sub.add_parser("ik", parents=[parents["params"], parents["json"]], help="inverse geometric model")
+    p.add_argument("pose", nargs=4, action=_PoseAction, help=_POSE_HELP)
+    p.set_defaults(func=cmd_ik)
+
+
+def add_statics(sub, parents):
+    p = sub.add_parser("statics", parents=[parents["params"], parents["json"]], help="static efforts at a pose")
+    p.add_argument("pose", nargs=4, action=_PoseAction, help=_POSE_HELP)
+    p.add_argument("--payload-mass", type=_nonnegative("kg"), default=0.0, help="payload point mass, kg")
+    p.add_argument("--payload-offset", type=_finite("m"), nargs=3, default=(0.0, 0.0, 0.0),
+                   help="its offset from the platform centre, m")
+    p.set_defaults(func=cmd_statics)
+
+
+def add_balance(sub, parents):
+    p = sub.add_parser("balance", parents=[parents["params"], parents["json"]],
+                       help="counterweights that cancel the M1-M3 static torques")
+    p.add_argument("--option", choices=COUNTERWEIGHT_LOCATIONS, default="joint7")
+    p.add_argument("--d", type=_positive("m"), default=None, help="distance beyond the joint, m (B3, B8 only)")
+    p.add_argument("--out", type=_output_file, help="write the balanced parameters as TOML")
+    p.set_defaults(func=cmd_balance)
+
+
+def add_dynamics(sub, parents):
+    p = sub.add_parser("dynamics", parents=[parents["params"], parents["json"]], help="efforts along a trajectory")
+    p.add_argument("--trajectory", type=_input_file, help="waypoints file (CSV x,y,theta,z[,dwell] or TOML)")
+    p.add_argument("--out", type=_output_file, help="write the samples and efforts as CSV (units in the header)")
+    p.set_defaults(func=cmd_dynamics)
+
+
+def add_view(sub, parents):
+    p = sub.add_parser("view", parents=[parents["params"]], help="meshcat viewer: serves until Ctrl-C")
+    what = p.add_mutually_exclusive_group()
+    what.add_argument("--pose", nargs=4, action=_PoseAction, help=_POSE_HELP)
+    what.add_argument("--trajectory", type=_input_file, help="waypoints file to animate")
+    p.add_argument("--html", type=_output_file, help="write a self-contained page of the scene and exit")
+    p.add_argument("--seconds", type=_positive("s"), default=None, help="serve this long, then exit")
+    p.add_argument("--url", type=_zmq_url, help="draw on a running meshcat server (its zmq url) and exit")
+    p.set_defaults(func=cmd_view)
+
+
+def add_urdf(sub, parents):
+    p = sub.add_parser("urdf", parents=[parents["params"]], help="the URDF and closure sidecar for the parameters")
+    p.add_argument("--out", type=_output_folder,
+                   help="folder to write paminsa.urdf and paminsa.yaml (default: the URDF to stdout)")
+    p.set_defaults(func=cmd_urdf)
+
+
+def add_mjcf(sub, parents):
+    p = sub.add_parser("mjcf", parents=[parents["params"]], help="the MuJoCo model (MJCF) for the parameters")
+    p.add_argument("--out", type=_output_file, help="file to write (default: stdout)")
+    p.set_defaults(func=cmd_mjcf)
+
+
+#: one function per subcommand, ``add(subparsers, parents)``, in the order of ``paminsa --help``
+SUBCOMMANDS = [add_report, add_ik, add_statics, add_balance, add_dynamics, add_view, add_urdf, add_mjcf]
 
 
 def build_parser() -> argparse.ArgumentParser:
-    common = _Parser(add_help=False)
-    common.add_argument("--params", metavar="FILE.toml", help="machine parameters (default: the paper's set)")
-    common.add_argument("--json", action="store_true", help="machine-readable output, SI units")
-    parser = _Parser(prog="paminsa", description="Statics and dynamics of the PAMINSA parallel manipulator.")
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    pose_help = "platform pose x y theta z (m, m, rad, m; units accepted: 60deg, -300mm)"
-
-    p = sub.add_parser("report", parents=[common], help="the main job: the whole analysis into a folder")
-    p.add_argument("--out", default="report", help="output folder (default: report)")
-    p.add_argument("--resolution", type=int, default=200, help="torque-map grid points per axis")
-    p.set_defaults(func=cmd_report)
-    p = sub.add_parser("ik", parents=[common], help="inverse geometric model")
-    p.add_argument("pose", nargs=4, help=pose_help)
-    p.set_defaults(func=cmd_ik)
-    p = sub.add_parser("statics", parents=[common], help="static efforts at a pose")
-    p.add_argument("pose", nargs=4, help=pose_help)
-    p.add_argument("--payload-mass", type=float, default=0.0, help="payload point mass, kg")
-    p.add_argument("--payload-offset", type=float, nargs=3, default=(0.0, 0.0, 0.0), help="its offset, m")
-    p.set_defaults(func=cmd_statics)
-    p = sub.add_parser("balance", parents=[common], help="counterweights that cancel the M1-M3 static torques")
-    p.add_argument("--option", choices=COUNTERWEIGHT_LOCATIONS, default="joint7")
-    p.add_argument("--d", type=float, default=None, help="distance beyond the joint, m (B3, B8)")
-    p.add_argument("--out", help="write the balanced parameters as TOML")
-    p.set_defaults(func=cmd_balance)
-    p = sub.add_parser("dynamics", parents=[common], help="efforts along a trajectory")
-    p.add_argument("--trajectory", help="waypoints file (CSV x,y,theta,z[,dwell] or TOML)")
-    p.add_argument("--out", help="write the samples and efforts as CSV")
-    p.set_defaults(func=cmd_dynamics)
-    p = sub.add_parser("view", parents=[common], help="meshcat viewer")
-    p.add_argument("--pose", nargs=4, help=pose_help)
-    p.add_argument("--trajectory", help="waypoints file to animate")
-    p.add_argument("--html", help="save a self-contained page of the scene")
-    p.add_argument("--url", help="attach to a running meshcat server (its zmq url, tcp://127.0.0.1:6000)")
-    p.add_argument("--seconds", type=float, default=0.0, help="keep the server this long before closing")
-    p.set_defaults(func=cmd_view)
-    p = sub.add_parser("urdf", parents=[common], help="the URDF and closure sidecar for the parameters")
-    p.add_argument("--out", help="folder to write paminsa.urdf and paminsa.yaml (default: URDF to stdout)")
-    p.set_defaults(func=cmd_urdf)
-    p = sub.add_parser("mjcf", parents=[common], help="the MuJoCo model (MJCF) for the parameters")
-    p.add_argument("--out", help="file to write (default: stdout)")
-    p.set_defaults(func=cmd_mjcf)
+    parser = _Parser(prog="paminsa", description="Statics and dynamics of the PAMINSA parallel manipulator.",
+                     epilog="exit status: 0 done, 1 domain error, 2 usage error, 130 interrupted")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    parents = _parents()
+    for add in SUBCOMMANDS:
+        add(sub, parents)
     return parser
 
 
@@ -233,22 +417,33 @@ def _protect_negative(argv: list[str]) -> list[str]:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run ``paminsa`` with ``argv`` (default ``sys.argv[1:]``); return the exit status."""
     argv = _protect_negative(sys.argv[1:] if argv is None else list(argv))
-    parser = build_parser()
     try:
-        args = parser.parse_args(argv)
-        args.func(args)  # values keep _protect_negative's leading space: parse_quantity allows it
+        parser = build_parser()
+        try:
+            args = parser.parse_args(argv)
+        except SystemExit as exc:  # --help, --version
+            return exc.code if isinstance(exc.code, int) else 0
+        if args.command is None:
+            parser.print_help(sys.stderr)
+            return 2
+        args.func(args)  # values keep _protect_negative's leading space: the parsers strip it
+    except KeyboardInterrupt:
+        print("paminsa: interrupted", file=sys.stderr)
+        return INTERRUPTED
     except UsageError as exc:
         print(f"paminsa: usage error: {exc}", file=sys.stderr)
         return 2
     except PaminsaError as exc:
         print(f"paminsa: error: {exc}", file=sys.stderr)
         return 1
-    except ValueError as exc:  # NaN or malformed values reaching the API
+    except ValueError as exc:  # NaN or malformed values reaching the API (a malformed waypoints file)
         print(f"paminsa: usage error: {exc}", file=sys.stderr)
         return 2
-    except OSError as exc:  # a file to read that is not there, a folder that cannot be written
-        print(f"paminsa: usage error: cannot access {exc.filename}: {exc.strerror}", file=sys.stderr)
+    except OSError as exc:  # a write that fails mid-way, a meshcat server that does not answer
+        where = f"cannot access {exc.filename}: {exc.strerror}" if exc.filename else str(exc)
+        print(f"paminsa: usage error: {where}", file=sys.stderr)
         return 2
     return 0
 
