@@ -19,6 +19,7 @@ import math
 import os
 import re
 import sys
+import traceback
 from pathlib import Path
 
 import numpy as np
@@ -429,7 +430,8 @@ def main(argv: list[str] | None = None) -> int:
             parser.print_help(sys.stderr)
             return 2
         args.func(args)  # values keep _protect_negative's leading space: the parsers strip it
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
+        traceback.clear_frames(exc.__traceback__)  # the interrupted work lets go (a progress bar ends its line)
         print("paminsa: interrupted", file=sys.stderr)
         return INTERRUPTED
     except UsageError as exc:

@@ -341,10 +341,12 @@ def _atomic_report() -> bool:
     return "params_source" in inspect.signature(report.run_report).parameters
 
 
-def test_ctrl_c_during_report(tmp_path):
-    """SIGINT while the report works: exit 130, one line, and no report folder left behind."""
+@pytest.mark.parametrize("progress", [False, True], ids=["json", "progress-bar"])
+def test_ctrl_c_during_report(tmp_path, progress):
+    """SIGINT while the report works: exit 130, one line (after the progress bar's own line, which
+    ends first), no traceback, and no report folder left behind."""
     out = tmp_path / "rep"
-    proc = popen("report", "--json", "--resolution", "20", "--out", str(out), cwd=tmp_path)
+    proc = popen("report", *([] if progress else ["--json"]), "--resolution", "20", "--out", str(out), cwd=tmp_path)
     try:
         while proc.poll() is None and not any(p.name != "rep" or any(p.iterdir()) for p in tmp_path.iterdir()):
             time.sleep(0.01)  # until the report has started writing
@@ -355,7 +357,12 @@ def test_ctrl_c_during_report(tmp_path):
             proc.kill()
             proc.wait()
     assert proc.returncode == 130, stderr
-    assert stderr == "paminsa: interrupted\n" and stdout == ""
+    assert stdout == "" and "Traceback" not in stderr
+    if progress:
+        bar, _, last = stderr.rpartition("paminsa: interrupted\n")
+        assert last == "" and (bar == "" or (bar.startswith("\rpaminsa report:") and bar.endswith("]\n"))), stderr
+    else:
+        assert stderr == "paminsa: interrupted\n"
     if not _atomic_report():
         pytest.skip("run_report does not write atomically yet (report branch): the folder check waits for it")
     assert list(tmp_path.iterdir()) == [], "a partial report was left behind"
