@@ -63,6 +63,18 @@ def popen(*args, cwd=None) -> subprocess.Popen:
                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))  # noqa: PLW1509
 
 
+def stop(proc: subprocess.Popen) -> None:
+    """End ``proc`` if a failed assertion left it running: Ctrl-C first (it stops the meshcat server
+    it started), then SIGKILL."""
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGINT)
+        try:
+            proc.communicate(timeout=30)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.communicate()
+
+
 def read_until(proc: subprocess.Popen, marker: str, timeout: float = 300) -> list[str]:
     """The stdout lines of ``proc`` up to the first one containing ``marker``."""
     lines, deadline = [], time.monotonic() + timeout
@@ -197,9 +209,7 @@ def test_view_serves_until_ctrl_c():
         proc.send_signal(signal.SIGINT)
         out, err = (b.decode() for b in proc.communicate(timeout=60))
     finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
+        stop(proc)
     assert proc.returncode == 0, err
     assert out == "stopped\n" and err == ""
     for pid in servers:
@@ -353,9 +363,7 @@ def test_ctrl_c_during_report(tmp_path, progress):
         proc.send_signal(signal.SIGINT)
         stdout, stderr = (b.decode() for b in proc.communicate(timeout=300))
     finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
+        stop(proc)
     assert proc.returncode == 130, stderr
     assert stdout == "" and "Traceback" not in stderr
     if progress:
