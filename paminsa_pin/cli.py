@@ -63,7 +63,8 @@ def parse_quantity(text: str, kind: str) -> float:
     if not match or match.group(2) not in _UNITS[kind]:
         units = ", ".join(u for u in _UNITS[kind] if u)
         article = "an" if kind[0] in "aeiou" else "a"
-        raise UsageError(f"cannot read {text.strip()!r} as {article} {kind} (a number, optionally with {units})")
+        raise UsageError(f"cannot read {text.strip()!r} as {article} {kind} "
+                         f"(a number, optionally with {units})")
     number, unit = match.group(1), match.group(2)
     value = float(number) * _UNITS[kind][unit]
     if not math.isfinite(value):
@@ -117,7 +118,8 @@ def _grid_points(text: str) -> int:
     except ValueError:
         value = 0
     if value < 2:
-        raise argparse.ArgumentTypeError(f"must be an integer ≥ 2 (grid points per axis), got {text.strip()!r}")
+        raise argparse.ArgumentTypeError(f"must be an integer ≥ 2 (grid points per axis), "
+                                         f"got {text.strip()!r}")
     return value
 
 
@@ -198,11 +200,14 @@ def cmd_ik(args):
     robot, pose = _robot(args), args.pose
     qa = robot.inverse_geometry(pose)
     _emit(args, {"pose": pose.tolist(), "q_a": qa.tolist()}, {"pose": POSE_UNITS, "q_a": Q_A_UNITS},
-          f"pose (x, y, θ, z) = {_vec(pose)} [m, m, rad, m]\nq_a (θ1, θ2, θ3, Z) = {_vec(qa)} [rad, rad, rad, m]")
+          f"pose (x, y, θ, z) = {_vec(pose)} [m, m, rad, m]\n"
+          f"q_a (θ1, θ2, θ3, Z) = {_vec(qa)} [rad, rad, rad, m]")
 
 
 def cmd_statics(args):
-    payload = Payload(mass=args.payload_mass, offset=tuple(args.payload_offset)) if args.payload_mass else None
+    payload = None
+    if args.payload_mass:
+        payload = Payload(mass=args.payload_mass, offset=tuple(args.payload_offset))
     robot, pose = _robot(args), args.pose
     tau = robot.static_torques(pose, payload=payload)
     data = {"pose": pose.tolist(), "static_torques": tau.tolist()}
@@ -218,15 +223,17 @@ def cmd_statics(args):
 def cmd_balance(args):
     needs_d = args.option in ("B3", "B8")
     if needs_d and args.d is None:
-        raise UsageError(f"--option {args.option} needs --d, the counterweight's distance beyond the joint (m)")
+        raise UsageError(f"--option {args.option} needs --d, "
+                         f"the counterweight's distance beyond the joint (m)")
     if not needs_d and args.d is not None:
         raise UsageError(f"--d applies to --option B3 or B8 only, not {args.option}")
     params = _params(args)
     balanced = balance(params, args.option, args.d)
     tau = Paminsa(balanced).static_torques(regular_region_poses(params, 200, seed=3))
     cw = balanced.counterweights[0]
-    data = {"option": args.option, "d": args.d, "mass_per_leg": cw.mass, "added_mass": balanced.counterweight_mass,
-            "max_abs_tau_M1_M3": float(np.abs(tau[:, :3]).max()), "M4_force": float(tau[:, 3].mean())}
+    data = {"option": args.option, "d": args.d, "mass_per_leg": cw.mass,
+            "added_mass": balanced.counterweight_mass, "max_abs_tau_M1_M3": float(np.abs(tau[:, :3]).max()),
+            "M4_force": float(tau[:, 3].mean())}
     units = {"d": "m", "mass_per_leg": "kg", "added_mass": "kg", "max_abs_tau_M1_M3": "N·m", "M4_force": "N"}
     if args.out:
         balanced.to_toml(args.out)
@@ -238,7 +245,9 @@ def cmd_balance(args):
 
 
 def _trajectory(args, params):
-    return trajectory.load_waypoints(args.trajectory, params) if args.trajectory else trajectory.paper_like(params)
+    if args.trajectory:
+        return trajectory.load_waypoints(args.trajectory, params)
+    return trajectory.paper_like(params)
 
 
 #: the efforts CSV: one row per sample, these columns
@@ -321,6 +330,7 @@ def cmd_report(args):
 
 
 # ---------------------------------------------------------------------------------- the parser
+_POSE_METAVAR = ("X", "Y", "THETA", "Z")
 _POSE_HELP = "platform pose x y theta z (m, m, rad, m; units accepted: 60deg, -300mm; a bare angle is ≤ 2π)"
 
 
@@ -337,8 +347,10 @@ def _parents() -> dict[str, argparse.ArgumentParser]:
 def add_report(sub, parents):
     p = sub.add_parser("report", parents=[parents["params"], parents["json"]],
                        help="the main job: the whole analysis into a folder")
-    p.add_argument("--out", type=_output_folder, default="report", help="output folder (default: report)")
-    p.add_argument("--resolution", type=_grid_points, default=200, help="torque-map grid points per axis (≥ 2)")
+    p.add_argument("--out", metavar="DIR", type=_output_folder, default="report",
+                   help="output folder (default: report)")
+    p.add_argument("--resolution", metavar="N", type=_grid_points, default=200,
+                   help="torque-map grid points per axis (≥ 2)")
     p.set_defaults(func=cmd_report)
 
 
@@ -349,11 +361,13 @@ def add_ik(sub, parents):
 
 
 def add_statics(sub, parents):
-    p = sub.add_parser("statics", parents=[parents["params"], parents["json"]], help="static efforts at a pose")
+    p = sub.add_parser("statics", parents=[parents["params"], parents["json"]],
+                       help="static efforts at a pose")
     p.add_argument("pose", nargs=4, action=_PoseAction, help=_POSE_HELP)
-    p.add_argument("--payload-mass", type=_nonnegative("kg"), default=0.0, help="payload point mass, kg")
-    p.add_argument("--payload-offset", type=_finite("m"), nargs=3, default=(0.0, 0.0, 0.0),
-                   help="its offset from the platform centre, m")
+    p.add_argument("--payload-mass", metavar="KG", type=_nonnegative("kg"), default=0.0,
+                   help="payload point mass, kg")
+    p.add_argument("--payload-offset", metavar=("DX", "DY", "DZ"), type=_finite("m"), nargs=3,
+                   default=(0.0, 0.0, 0.0), help="its offset from the platform centre, m")
     p.set_defaults(func=cmd_statics)
 
 
@@ -361,39 +375,48 @@ def add_balance(sub, parents):
     p = sub.add_parser("balance", parents=[parents["params"], parents["json"]],
                        help="counterweights that cancel the M1-M3 static torques")
     p.add_argument("--option", choices=COUNTERWEIGHT_LOCATIONS, default="joint7")
-    p.add_argument("--d", type=_positive("m"), default=None, help="distance beyond the joint, m (B3, B8 only)")
-    p.add_argument("--out", type=_output_file, help="write the balanced parameters as TOML")
+    p.add_argument("--d", type=_positive("m"), default=None,
+                   help="distance beyond the joint, m (B3, B8 only)")
+    p.add_argument("--out", metavar="FILE.toml", type=_output_file,
+                   help="write the balanced parameters as TOML")
     p.set_defaults(func=cmd_balance)
 
 
 def add_dynamics(sub, parents):
-    p = sub.add_parser("dynamics", parents=[parents["params"], parents["json"]], help="efforts along a trajectory")
-    p.add_argument("--trajectory", type=_input_file, help="waypoints file (CSV x,y,theta,z[,dwell] or TOML)")
-    p.add_argument("--out", type=_output_file, help="write the samples and efforts as CSV (units in the header)")
+    p = sub.add_parser("dynamics", parents=[parents["params"], parents["json"]],
+                       help="efforts along a trajectory")
+    p.add_argument("--trajectory", metavar="FILE", type=_input_file,
+                   help="waypoints file (CSV x,y,theta,z[,dwell] or TOML)")
+    p.add_argument("--out", metavar="FILE.csv", type=_output_file,
+                   help="write the samples and efforts as CSV (units in the header)")
     p.set_defaults(func=cmd_dynamics)
 
 
 def add_view(sub, parents):
     p = sub.add_parser("view", parents=[parents["params"]], help="meshcat viewer: serves until Ctrl-C")
     what = p.add_mutually_exclusive_group()
-    what.add_argument("--pose", nargs=4, action=_PoseAction, help=_POSE_HELP)
-    what.add_argument("--trajectory", type=_input_file, help="waypoints file to animate")
-    p.add_argument("--html", type=_output_file, help="write a self-contained page of the scene and exit")
-    p.add_argument("--seconds", type=_positive("s"), default=None, help="serve this long, then exit")
-    p.add_argument("--url", type=_zmq_url, help="draw on a running meshcat server (its zmq url) and exit")
+    what.add_argument("--pose", nargs=4, action=_PoseAction, metavar=_POSE_METAVAR, help=_POSE_HELP)
+    what.add_argument("--trajectory", metavar="FILE", type=_input_file, help="waypoints file to animate")
+    p.add_argument("--html", metavar="PAGE", type=_output_file,
+                   help="write a self-contained page of the scene and exit")
+    p.add_argument("--seconds", metavar="S", type=_positive("s"), default=None,
+                   help="serve S seconds, then exit")
+    p.add_argument("--url", metavar="ZMQ_URL", type=_zmq_url,
+                   help="draw on a running meshcat server (tcp://127.0.0.1:6000) and exit")
     p.set_defaults(func=cmd_view)
 
 
 def add_urdf(sub, parents):
-    p = sub.add_parser("urdf", parents=[parents["params"]], help="the URDF and closure sidecar for the parameters")
-    p.add_argument("--out", type=_output_folder,
+    p = sub.add_parser("urdf", parents=[parents["params"]],
+                       help="the URDF and closure sidecar for the parameters")
+    p.add_argument("--out", metavar="DIR", type=_output_folder,
                    help="folder to write paminsa.urdf and paminsa.yaml (default: the URDF to stdout)")
     p.set_defaults(func=cmd_urdf)
 
 
 def add_mjcf(sub, parents):
     p = sub.add_parser("mjcf", parents=[parents["params"]], help="the MuJoCo model (MJCF) for the parameters")
-    p.add_argument("--out", type=_output_file, help="file to write (default: stdout)")
+    p.add_argument("--out", metavar="FILE", type=_output_file, help="file to write (default: stdout)")
     p.set_defaults(func=cmd_mjcf)
 
 
@@ -431,7 +454,7 @@ def main(argv: list[str] | None = None) -> int:
             return 2
         args.func(args)  # values keep _protect_negative's leading space: the parsers strip it
     except KeyboardInterrupt as exc:
-        traceback.clear_frames(exc.__traceback__)  # the interrupted work lets go (a progress bar ends its line)
+        traceback.clear_frames(exc.__traceback__)  # the work lets go first (a progress bar ends its line)
         print("paminsa: interrupted", file=sys.stderr)
         return INTERRUPTED
     except UsageError as exc:

@@ -106,9 +106,11 @@ def test_statics(capsys, robot):
     out = call_json(capsys, "statics", *S_ARGS)
     assert np.allclose(out["static_torques"], robot.static_torques(S), rtol=1e-14)
     assert np.allclose(out["paper_static_torques"], PaperModel(robot.params).static_torques(S), rtol=1e-14)
-    assert out["units"] == {"pose": POSE_UNITS, "static_torques": EFFORT_UNITS, "paper_static_torques": EFFORT_UNITS}
+    assert out["units"] == {"pose": POSE_UNITS, "static_torques": EFFORT_UNITS,
+                            "paper_static_torques": EFFORT_UNITS}
     heavy = call_json(capsys, "statics", *S_ARGS, "--payload-mass", "5")
-    assert np.allclose(heavy["static_torques"], robot.static_torques(S, payload=pp.Payload(mass=5.0)), rtol=1e-14)
+    heavy_ref = robot.static_torques(S, payload=pp.Payload(mass=5.0))
+    assert np.allclose(heavy["static_torques"], heavy_ref, rtol=1e-14)
 
 
 def test_balance(capsys, tmp_path):
@@ -271,7 +273,8 @@ def test_json_units_one_shape(capsys, tmp_path):
     assert balance_units == {"d": "m", "mass_per_leg": "kg", "added_mass": "kg", "max_abs_tau_M1_M3": "N·m",
                              "M4_force": "N"}
     dynamics_units = call_json(capsys, "dynamics", "--trajectory", str(wp))["units"]
-    assert dynamics_units == {"duration": "s", "peak_abs_effort": ["N·m", "N·m", "N·m", "N"], "paper_rel_diff": "1"}
+    assert dynamics_units == {"duration": "s", "peak_abs_effort": ["N·m", "N·m", "N·m", "N"],
+                              "paper_rel_diff": "1"}
 
 
 # ---------------------------------------------------------------------------------- 5. exit codes
@@ -356,9 +359,14 @@ def test_ctrl_c_during_report(tmp_path, progress):
     """SIGINT while the report works: exit 130, one line (after the progress bar's own line, which
     ends first), no traceback, and no report folder left behind."""
     out = tmp_path / "rep"
-    proc = popen("report", *([] if progress else ["--json"]), "--resolution", "20", "--out", str(out), cwd=tmp_path)
+    proc = popen("report", *([] if progress else ["--json"]), "--resolution", "20", "--out", str(out),
+                 cwd=tmp_path)
+
+    def started() -> bool:  # a temporary folder beside rep, or files in rep
+        return any(p.name != "rep" or any(p.iterdir()) for p in tmp_path.iterdir())
+
     try:
-        while proc.poll() is None and not any(p.name != "rep" or any(p.iterdir()) for p in tmp_path.iterdir()):
+        while proc.poll() is None and not started():
             time.sleep(0.01)  # until the report has started writing
         proc.send_signal(signal.SIGINT)
         stdout, stderr = (b.decode() for b in proc.communicate(timeout=300))
@@ -368,7 +376,8 @@ def test_ctrl_c_during_report(tmp_path, progress):
     assert stdout == "" and "Traceback" not in stderr
     if progress:
         bar, _, last = stderr.rpartition("paminsa: interrupted\n")
-        assert last == "" and (bar == "" or (bar.startswith("\rpaminsa report:") and bar.endswith("]\n"))), stderr
+        assert last == "", stderr
+        assert bar == "" or (bar.startswith("\rpaminsa report:") and bar.endswith("]\n")), stderr
     else:
         assert stderr == "paminsa: interrupted\n"
     if not _atomic_report():
@@ -421,8 +430,8 @@ def test_examples_take_help(tmp_path, example):
     before = sorted(p.name for p in (ROOT / "examples").iterdir())
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     for args, status in ((["--help"], 0), (["--frobnicate"], 2)):
-        proc = subprocess.run([sys.executable, str(ROOT / "examples" / example), *args], cwd=tmp_path, env=env,
-                              capture_output=True, text=True, timeout=300, check=False)
+        proc = subprocess.run([sys.executable, str(ROOT / "examples" / example), *args], cwd=tmp_path,
+                              env=env, capture_output=True, text=True, timeout=300, check=False)
         assert proc.returncode == status, proc.stderr
         assert (proc.stdout if status == 0 else proc.stderr).startswith("usage: ")
     assert list(tmp_path.iterdir()) == []
@@ -436,7 +445,8 @@ def test_efforts_csv(capsys, robot, tmp_path):
     assert call(capsys, "dynamics", "--trajectory", str(wp), "--out", str(path))[0] == 0
     header, *rows = path.read_text(encoding="utf-8").splitlines()
     assert header == "t [s],x [m],y [m],theta [rad],z [m],tau1 [N·m],tau2 [N·m],tau3 [N·m],f4 [N]"
-    digits = [len(re.sub(r"\D", "", field.split("e")[0]).lstrip("0")) for row in rows for field in row.split(",")]
+    fields = [field for row in rows for field in row.split(",")]
+    digits = [len(re.sub(r"\D", "", field.split("e")[0]).lstrip("0")) for field in fields]
     assert max(digits) == 9  # significant digits
     data = np.loadtxt(path, delimiter=",", skiprows=1, encoding="utf-8")
     traj = pp.trajectory.load_waypoints(wp, robot.params)
