@@ -8,6 +8,11 @@ angle above 2π, a file that cannot be read, an output folder that does not exis
 
 ``--json`` (where accepted) prints one object whose ``units`` entry maps each output key to its
 SI unit, or to a list of units for a vector; dimensionless ratios have the unit ``"1"``.
+
+A subcommand is one function ``add_<name>(subparsers)`` listed in :data:`SUBCOMMANDS`: it takes
+the shared options from :func:`params_option` and :func:`json_option`, checks its values with the
+argument types (:func:`input_file`, :func:`output_file`, :func:`output_folder`, :func:`positive`,
+...) and sets ``func``, the command run once every argument has been read.
 """
 
 from __future__ import annotations
@@ -84,35 +89,37 @@ def parse_pose(values: list[str]) -> np.ndarray:
 
 
 # ---------------------------------------------------------------------------------- argument types
-def _number(text: str, unit: str, test, condition: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        value = math.nan
-    if not (math.isfinite(value) and test(value)):
-        raise argparse.ArgumentTypeError(f"must be a {condition} ({unit}), got {text.strip()!r}")
-    return value
+# (for every subcommand, the coming ones included: each checks its value while the arguments are
+# parsed, so that a bad one is a usage error before any work)
+def _number_type(unit: str, test, condition: str):
+    def check(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            value = math.nan
+        if not (math.isfinite(value) and test(value)):
+            raise argparse.ArgumentTypeError(f"must be a {condition} ({unit}), got {text.strip()!r}")
+        return value
+    return check
 
 
-def _positive(unit: str):
-    def positive(text: str) -> float:
-        return _number(text, unit, lambda v: v > 0, "number > 0")
-    return positive
+def positive(unit: str):
+    """Argument type: a finite number > 0 in ``unit`` (named in the message)."""
+    return _number_type(unit, lambda v: v > 0, "number > 0")
 
 
-def _nonnegative(unit: str):
-    def nonnegative(text: str) -> float:
-        return _number(text, unit, lambda v: v >= 0, "number ≥ 0")
-    return nonnegative
+def nonnegative(unit: str):
+    """Argument type: a finite number ≥ 0 in ``unit``."""
+    return _number_type(unit, lambda v: v >= 0, "number ≥ 0")
 
 
-def _finite(unit: str):
-    def finite(text: str) -> float:
-        return _number(text, unit, lambda v: True, "finite number")
-    return finite
+def finite(unit: str):
+    """Argument type: a finite number in ``unit``."""
+    return _number_type(unit, lambda v: True, "finite number")
 
 
-def _grid_points(text: str) -> int:
+def grid_points(text: str) -> int:
+    """Argument type: an integer ≥ 2 (grid points per axis)."""
     try:
         value = int(text)
     except ValueError:
@@ -123,8 +130,8 @@ def _grid_points(text: str) -> int:
     return value
 
 
-def _input_file(text: str) -> Path:
-    """A file that exists and can be read (opened here, before any work)."""
+def input_file(text: str) -> Path:
+    """Argument type: a file that exists and can be read (opened here, before any work)."""
     path = Path(text)
     try:
         with path.open("rb"):
@@ -142,8 +149,8 @@ def _writable_parent(path: Path, text: str) -> None:
         raise argparse.ArgumentTypeError(f"cannot write {text}: folder {str(parent)!r} is not writable")
 
 
-def _output_file(text: str) -> Path:
-    """A file to write: its folder exists and is writable; it is not a folder."""
+def output_file(text: str) -> Path:
+    """Argument type: a file to write; its folder exists and is writable, it is not a folder."""
     path = Path(text)
     _writable_parent(path, text)
     if path.is_dir():
@@ -151,8 +158,8 @@ def _output_file(text: str) -> Path:
     return path
 
 
-def _output_folder(text: str) -> Path:
-    """A folder to write into: its parent exists; it is a folder if it exists."""
+def output_folder(text: str) -> Path:
+    """Argument type: a folder to write into; its parent exists and is writable, it is no file."""
     path = Path(text)
     _writable_parent(path, text)
     if path.exists() and not path.is_dir():
@@ -334,93 +341,100 @@ _POSE_METAVAR = ("X", "Y", "THETA", "Z")
 _POSE_HELP = "platform pose x y theta z (m, m, rad, m; units accepted: 60deg, -300mm; a bare angle is ≤ 2π)"
 
 
-def _parents() -> dict[str, argparse.ArgumentParser]:
-    """The shared options: ``params`` (every subcommand) and ``json`` (where the output is data)."""
-    params = _Parser(add_help=False)
-    params.add_argument("--params", metavar="FILE.toml", type=_input_file,
+def params_option() -> argparse.ArgumentParser:
+    """The parent parser of ``--params FILE.toml`` (every subcommand): ``add_parser(parents=[...])``."""
+    parent = _Parser(add_help=False)
+    parent.add_argument("--params", metavar="FILE.toml", type=input_file,
                         help="machine parameters (default: the paper's set)")
-    as_json = _Parser(add_help=False)
-    as_json.add_argument("--json", action="store_true", help="one JSON object, SI units listed under 'units'")
-    return {"params": params, "json": as_json}
+    return parent
 
 
-def add_report(sub, parents):
-    p = sub.add_parser("report", parents=[parents["params"], parents["json"]],
+def json_option() -> argparse.ArgumentParser:
+    """The parent parser of ``--json``, for the subcommands whose output is data."""
+    parent = _Parser(add_help=False)
+    parent.add_argument("--json", action="store_true", help="one JSON object, SI units listed under 'units'")
+    return parent
+
+
+def add_report(sub):
+    p = sub.add_parser("report", parents=[params_option(), json_option()],
                        help="the main job: the whole analysis into a folder")
-    p.add_argument("--out", metavar="DIR", type=_output_folder, default="report",
+    p.add_argument("--out", metavar="DIR", type=output_folder, default="report",
                    help="output folder (default: report)")
-    p.add_argument("--resolution", metavar="N", type=_grid_points, default=200,
+    p.add_argument("--resolution", metavar="N", type=grid_points, default=200,
                    help="torque-map grid points per axis (≥ 2)")
     p.set_defaults(func=cmd_report)
 
 
-def add_ik(sub, parents):
-    p = sub.add_parser("ik", parents=[parents["params"], parents["json"]], help="inverse geometric model")
+def add_ik(sub):
+    p = sub.add_parser("ik", parents=[params_option(), json_option()],
+                       help="inverse geometric model")
     p.add_argument("pose", nargs=4, action=_PoseAction, help=_POSE_HELP)
     p.set_defaults(func=cmd_ik)
 
 
-def add_statics(sub, parents):
-    p = sub.add_parser("statics", parents=[parents["params"], parents["json"]],
+def add_statics(sub):
+    p = sub.add_parser("statics", parents=[params_option(), json_option()],
                        help="static efforts at a pose")
     p.add_argument("pose", nargs=4, action=_PoseAction, help=_POSE_HELP)
-    p.add_argument("--payload-mass", metavar="KG", type=_nonnegative("kg"), default=0.0,
+    p.add_argument("--payload-mass", metavar="KG", type=nonnegative("kg"), default=0.0,
                    help="payload point mass, kg")
-    p.add_argument("--payload-offset", metavar=("DX", "DY", "DZ"), type=_finite("m"), nargs=3,
+    p.add_argument("--payload-offset", metavar=("DX", "DY", "DZ"), type=finite("m"), nargs=3,
                    default=(0.0, 0.0, 0.0), help="its offset from the platform centre, m")
     p.set_defaults(func=cmd_statics)
 
 
-def add_balance(sub, parents):
-    p = sub.add_parser("balance", parents=[parents["params"], parents["json"]],
+def add_balance(sub):
+    p = sub.add_parser("balance", parents=[params_option(), json_option()],
                        help="counterweights that cancel the M1-M3 static torques")
     p.add_argument("--option", choices=COUNTERWEIGHT_LOCATIONS, default="joint7")
-    p.add_argument("--d", type=_positive("m"), default=None,
+    p.add_argument("--d", type=positive("m"), default=None,
                    help="distance beyond the joint, m (B3, B8 only)")
-    p.add_argument("--out", metavar="FILE.toml", type=_output_file,
+    p.add_argument("--out", metavar="FILE.toml", type=output_file,
                    help="write the balanced parameters as TOML")
     p.set_defaults(func=cmd_balance)
 
 
-def add_dynamics(sub, parents):
-    p = sub.add_parser("dynamics", parents=[parents["params"], parents["json"]],
+def add_dynamics(sub):
+    p = sub.add_parser("dynamics", parents=[params_option(), json_option()],
                        help="efforts along a trajectory")
-    p.add_argument("--trajectory", metavar="FILE", type=_input_file,
+    p.add_argument("--trajectory", metavar="FILE", type=input_file,
                    help="waypoints file (CSV x,y,theta,z[,dwell] or TOML)")
-    p.add_argument("--out", metavar="FILE.csv", type=_output_file,
+    p.add_argument("--out", metavar="FILE.csv", type=output_file,
                    help="write the samples and efforts as CSV (units in the header)")
     p.set_defaults(func=cmd_dynamics)
 
 
-def add_view(sub, parents):
-    p = sub.add_parser("view", parents=[parents["params"]], help="meshcat viewer: serves until Ctrl-C")
+def add_view(sub):
+    p = sub.add_parser("view", parents=[params_option()], help="meshcat viewer: serves until Ctrl-C")
     what = p.add_mutually_exclusive_group()
     what.add_argument("--pose", nargs=4, action=_PoseAction, metavar=_POSE_METAVAR, help=_POSE_HELP)
-    what.add_argument("--trajectory", metavar="FILE", type=_input_file, help="waypoints file to animate")
-    p.add_argument("--html", metavar="PAGE", type=_output_file,
+    what.add_argument("--trajectory", metavar="FILE", type=input_file, help="waypoints file to animate")
+    p.add_argument("--html", metavar="PAGE", type=output_file,
                    help="write a self-contained page of the scene and exit")
-    p.add_argument("--seconds", metavar="S", type=_positive("s"), default=None,
+    p.add_argument("--seconds", metavar="S", type=positive("s"), default=None,
                    help="serve S seconds, then exit")
     p.add_argument("--url", metavar="ZMQ_URL", type=_zmq_url,
                    help="draw on a running meshcat server (tcp://127.0.0.1:6000) and exit")
     p.set_defaults(func=cmd_view)
 
 
-def add_urdf(sub, parents):
-    p = sub.add_parser("urdf", parents=[parents["params"]],
+def add_urdf(sub):
+    p = sub.add_parser("urdf", parents=[params_option()],
                        help="the URDF and closure sidecar for the parameters")
-    p.add_argument("--out", metavar="DIR", type=_output_folder,
+    p.add_argument("--out", metavar="DIR", type=output_folder,
                    help="folder to write paminsa.urdf and paminsa.yaml (default: the URDF to stdout)")
     p.set_defaults(func=cmd_urdf)
 
 
-def add_mjcf(sub, parents):
-    p = sub.add_parser("mjcf", parents=[parents["params"]], help="the MuJoCo model (MJCF) for the parameters")
-    p.add_argument("--out", metavar="FILE", type=_output_file, help="file to write (default: stdout)")
+def add_mjcf(sub):
+    p = sub.add_parser("mjcf", parents=[params_option()],
+                       help="the MuJoCo model (MJCF) for the parameters")
+    p.add_argument("--out", metavar="FILE", type=output_file, help="file to write (default: stdout)")
     p.set_defaults(func=cmd_mjcf)
 
 
-#: one function per subcommand, ``add(subparsers, parents)``, in the order of ``paminsa --help``
+#: one function per subcommand, ``add(subparsers)``, in the order of ``paminsa --help``
 SUBCOMMANDS = [add_report, add_ik, add_statics, add_balance, add_dynamics, add_view, add_urdf, add_mjcf]
 
 
@@ -429,9 +443,8 @@ def build_parser() -> argparse.ArgumentParser:
                      epilog="exit status: 0 done, 1 domain error, 2 usage error, 130 interrupted")
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-    parents = _parents()
     for add in SUBCOMMANDS:
-        add(sub, parents)
+        add(sub)
     return parser
 
 
