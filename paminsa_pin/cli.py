@@ -285,9 +285,10 @@ def cmd_view(args):
     from .visualize import Viewer
 
     robot = _robot(args)
+    motion = _trajectory(args, robot.params) if args.trajectory else None  # read before the server starts
     with Viewer(robot, url=args.url) as viewer:
-        if args.trajectory:
-            viewer.play(_trajectory(args, robot.params), efforts=True)
+        if motion is not None:
+            viewer.play(motion, efforts=True)
         else:
             viewer.display(NOMINAL_POSE if args.pose is None else args.pose)
         if args.html:

@@ -288,6 +288,15 @@ def test_unreadable_files_exit_2(capsys, tmp_path, option, command):
         assert f"cannot read {path}: {reason}" in one_line_error(err)
 
 
+def test_malformed_waypoints_exit_2(capsys, tmp_path):
+    bad = tmp_path / "wp.csv"
+    bad.write_text("x,y,theta\n0,0,0\n")
+    for command in (["dynamics"], ["view", "--seconds", "0.1"]):
+        status, out, err = call(capsys, *command, "--trajectory", str(bad))
+        assert status == 2 and out == ""  # the viewer does not start for a file it cannot use
+        assert f"{bad}: the header must be x,y,theta,z" in one_line_error(err)
+
+
 @pytest.mark.skipif(hasattr(os, "geteuid") and os.geteuid() == 0, reason="root reads any file")
 def test_file_without_read_permission_exit_2(capsys, tmp_path):
     path = tmp_path / "secret.toml"
