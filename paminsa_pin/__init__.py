@@ -19,10 +19,10 @@ from .exceptions import (
     WorkingModeError,
     WorkspaceError,
 )
-from .maps import TorqueMap, static_torque_map
 from .geometry import NOMINAL_POSE
-from .robot import Paminsa, load
+from .maps import TorqueMap, static_torque_map
 from .parameters import Counterweight, PaminsaParameters
+from .robot import Paminsa, load
 from .simulation import SimulationResult, simulate
 from .statics import Payload
 

@@ -33,13 +33,12 @@ from . import trajectory
 from ._version import __version__
 from .balancing import balance
 from .description import build_description
-from .exceptions import PaminsaError
+from .exceptions import PaminsaError, WorkingModeError
 from .export import to_mjcf
-from .geometry import regular_region_poses
-from .geometry import NOMINAL_POSE
-from .robot import Paminsa
+from .geometry import NOMINAL_POSE, regular_region_poses
 from .paper import PaperModel
 from .parameters import COUNTERWEIGHT_LOCATIONS, PaminsaParameters
+from .robot import Paminsa
 from .statics import Payload
 
 _UNITS = {
@@ -206,7 +205,7 @@ def _vec(v) -> str:
 
 def cmd_ik(args):
     robot, pose = _robot(args), args.pose
-    qa = robot.inverse_geometry(pose)
+    qa = robot.inverse_geometry(pose, working_mode=args.working_mode)
     _emit(args, {"pose": pose.tolist(), "q_a": qa.tolist()}, {"pose": POSE_UNITS, "q_a": Q_A_UNITS},
           f"pose (x, y, θ, z) = {_vec(pose)} [m, m, rad, m]\n"
           f"q_a (θ1, θ2, θ3, Z) = {_vec(qa)} [rad, rad, rad, m]")
@@ -217,7 +216,7 @@ def cmd_statics(args):
     if args.payload_mass:
         payload = Payload(mass=args.payload_mass, offset=tuple(args.payload_offset))
     robot, pose = _robot(args), args.pose
-    tau = robot.static_torques(pose, payload=payload)
+    tau = robot.static_torques(pose, payload=payload, working_mode=args.working_mode)
     data = {"pose": pose.tolist(), "static_torques": tau.tolist()}
     units = {"pose": POSE_UNITS, "static_torques": EFFORT_UNITS}
     text = f"static efforts (M1, M2, M3 [N·m], M4 [N]) = {_vec(tau)}"
@@ -239,6 +238,7 @@ def cmd_balance(args):
     balanced = balance(params, args.option, args.d)
     tau = Paminsa(balanced).static_torques(regular_region_poses(params, 200, seed=3))
     cw = balanced.counterweights[0]
+    assert cw is not None  # balance() puts one on every leg
     data = {"option": args.option, "d": args.d, "mass_per_leg": cw.mass,
             "added_mass": balanced.counterweight_mass, "max_abs_tau_M1_M3": float(np.abs(tau[:, :3]).max()),
             "M4_force": float(tau[:, 3].mean())}
@@ -253,9 +253,10 @@ def cmd_balance(args):
 
 
 def _trajectory(args, params):
+    mode = getattr(args, "working_mode", "nominal")
     if args.trajectory:
-        return trajectory.load_waypoints(args.trajectory, params)
-    return trajectory.paper_like(params)
+        return trajectory.load_waypoints(args.trajectory, params, working_mode=mode)
+    return trajectory.paper_like(params, working_mode=mode)
 
 
 #: the efforts CSV: one row per sample, these columns
@@ -265,7 +266,7 @@ EFFORTS_CSV_HEADER = "t [s],x [m],y [m],theta [rad],z [m],tau1 [N·m],tau2 [N·m
 def cmd_dynamics(args):
     robot = _robot(args)
     traj = _trajectory(args, robot.params)
-    tau = robot.inverse_dynamics(traj.pose, traj.pose_dot, traj.pose_ddot)
+    tau = robot.inverse_dynamics(traj.pose, traj.pose_dot, traj.pose_ddot, working_mode=args.working_mode)
     paper = PaperModel(robot.params).inverse_dynamics(traj.pose, traj.pose_dot, traj.pose_ddot)
     rel = float(np.max(np.abs(paper - tau).max(0) / np.maximum(np.abs(tau).max(0), 1e-300)))
     data = {"duration": traj.duration, "samples": len(traj), "peak_abs_effort": np.abs(tau).max(0).tolist(),
@@ -358,6 +359,15 @@ def json_option() -> argparse.ArgumentParser:
     return parent
 
 
+def working_mode_option() -> argparse.ArgumentParser:
+    """The parent parser of ``--working-mode {nominal,any}``, for the subcommands that take poses."""
+    parent = _Parser(add_help=False)
+    parent.add_argument("--working-mode", choices=("nominal", "any"), default="nominal",
+                        help="nominal (default): refuse poses beyond the type-II singularity around H0; "
+                             "any: accept them")
+    return parent
+
+
 def add_report(sub):
     p = sub.add_parser("report", parents=[params_option(), json_option()],
                        help="the main job: the whole analysis into a folder")
@@ -369,14 +379,14 @@ def add_report(sub):
 
 
 def add_ik(sub):
-    p = sub.add_parser("ik", parents=[params_option(), json_option()],
+    p = sub.add_parser("ik", parents=[params_option(), json_option(), working_mode_option()],
                        help="inverse geometric model")
     p.add_argument("pose", nargs=4, action=_PoseAction, help=_POSE_HELP)
     p.set_defaults(func=cmd_ik)
 
 
 def add_statics(sub):
-    p = sub.add_parser("statics", parents=[params_option(), json_option()],
+    p = sub.add_parser("statics", parents=[params_option(), json_option(), working_mode_option()],
                        help="static efforts at a pose")
     p.add_argument("pose", nargs=4, action=_PoseAction, help=_POSE_HELP)
     p.add_argument("--payload-mass", metavar="KG", type=nonnegative("kg"), default=0.0,
@@ -398,7 +408,7 @@ def add_balance(sub):
 
 
 def add_dynamics(sub):
-    p = sub.add_parser("dynamics", parents=[params_option(), json_option()],
+    p = sub.add_parser("dynamics", parents=[params_option(), json_option(), working_mode_option()],
                        help="efforts along a trajectory")
     p.add_argument("--trajectory", metavar="FILE", type=input_file,
                    help="waypoints file (CSV x,y,theta,z[,dwell] or TOML)")
@@ -475,6 +485,10 @@ def main(argv: list[str] | None = None) -> int:
     except UsageError as exc:
         print(f"paminsa: usage error: {exc}", file=sys.stderr)
         return 2
+    except WorkingModeError as exc:  # the API's keyword is an option here
+        message = str(exc).replace("working_mode='any'", "--working-mode any")
+        print(f"paminsa: error: {message}", file=sys.stderr)
+        return 1
     except PaminsaError as exc:
         print(f"paminsa: error: {exc}", file=sys.stderr)
         return 1

@@ -60,7 +60,7 @@ def popen(*args, cwd=None) -> subprocess.Popen:
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
     return subprocess.Popen([sys.executable, "-m", "paminsa_pin.cli", *args], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, bufsize=0, env=env, cwd=cwd,
-                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))  # noqa: PLW1509
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
 
 
 def stop(proc: subprocess.Popen) -> None:
@@ -332,9 +332,26 @@ def test_domain_errors_exit_1(capsys, tmp_path):
     bad.write_text("[geometry]\nwheel = 3\n")
     status, _, err = call(capsys, "ik", *S_ARGS, "--params", str(bad))
     assert status == 1 and "unknown key" in one_line_error(err)
-    if hasattr(pp, "WorkingModeError"):  # beyond the type-II singularity: another working mode
-        status, _, err = call(capsys, "statics", "0.315", "0", "60deg", "-0.3")
-        assert status == 1 and one_line_error(err).startswith("paminsa: error:")
+
+
+def test_working_mode(capsys, robot, tmp_path):
+    """Beyond the type-II singularity (another working mode): exit 1 naming the option that accepts
+    it; with ``--working-mode any`` the API's answer for that pose."""
+    beyond = ["0.315", "0", "60deg", "-0.3"]
+    pose = np.array([0.315, 0.0, np.pi / 3, -0.3])
+    for command in ("ik", "statics"):
+        status, out, err = call(capsys, command, *beyond)
+        assert status == 1 and out == ""
+        line = one_line_error(err)
+        assert line.startswith("paminsa: error: pose in another working mode") and "--working-mode any" in line
+    out = call_json(capsys, "statics", *beyond, "--working-mode", "any")
+    assert np.allclose(out["static_torques"], robot.static_torques(pose, working_mode="any"), rtol=1e-14)
+    out = call_json(capsys, "ik", *beyond, "--working-mode", "any")
+    assert np.allclose(out["q_a"], robot.inverse_geometry(pose, working_mode="any"), rtol=0, atol=1e-15)
+    wp = tmp_path / "wp.csv"
+    wp.write_text("x,y,theta,z\n0,0,0,-0.3\n0.315,0,1.0471975511965976,-0.3\n")
+    status, _, err = call(capsys, "dynamics", "--trajectory", str(wp))
+    assert status == 1 and "working mode" in one_line_error(err)
 
 
 # ---------------------------------------------------------------------------------- 6. Ctrl-C
