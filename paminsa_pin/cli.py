@@ -330,9 +330,11 @@ def cmd_mjcf(args):
 def cmd_report(args):
     from .report import run_report
 
+    source = None if args.params is None else str(args.params)
     with contextlib.redirect_stdout(sys.stderr if args.json else sys.stdout):  # stdout: the JSON only
-        numbers = run_report(_params(args), args.out, map_resolution=args.resolution, progress=not args.json)
-    files = [str(args.out / f) for f in numbers["files"].values()] + [str(args.out / "report.md")]
+        numbers = run_report(_params(args), args.out, params_source=source, map_resolution=args.resolution,
+                             progress=not args.json)
+    files = [str(args.out / f) for f in numbers["files"].values()]
     if args.json:
         print(json.dumps(numbers, indent=2))
     else:

@@ -371,15 +371,6 @@ def test_interrupt_exits_130_with_one_line(capsys, monkeypatch, tmp_path, args):
     assert list(tmp_path.iterdir()) == []
 
 
-def _atomic_report() -> bool:
-    """Whether ``run_report`` writes into a temporary folder renamed at the end (the report branch)."""
-    import inspect
-
-    from paminsa_pin import report
-
-    return "params_source" in inspect.signature(report.run_report).parameters
-
-
 @pytest.mark.parametrize("progress", [False, True], ids=["json", "progress-bar"])
 def test_ctrl_c_during_report(tmp_path, progress):
     """SIGINT while the report works: exit 130, one line (after the progress bar's own line, which
@@ -406,8 +397,6 @@ def test_ctrl_c_during_report(tmp_path, progress):
         assert bar == "" or (bar.startswith("\rpaminsa report:") and bar.endswith("]\n")), stderr
     else:
         assert stderr == "paminsa: interrupted\n"
-    if not _atomic_report():
-        pytest.skip("run_report does not write atomically yet (report branch): the folder check waits for it")
     assert list(tmp_path.iterdir()) == [], "a partial report was left behind"
 
 
@@ -448,6 +437,14 @@ def test_arguments_checked_before_any_work(capsys, monkeypatch, tmp_path, args, 
     assert status == 2 and out == ""
     assert message in one_line_error(err)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["wp.csv"]
+
+
+def test_report_refuses_to_replace_the_current_folder(capsys, monkeypatch, tmp_path):
+    monkeypatch.chdir(tmp_path)
+    status, out, err = call(capsys, "report", "--out", ".")
+    assert status == 2 and out == ""
+    assert "is the current folder or contains it" in one_line_error(err)
+    assert list(tmp_path.iterdir()) == []
 
 
 # ---------------------------------------------------------------------------------- 8. examples
