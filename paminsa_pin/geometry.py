@@ -389,9 +389,23 @@ def nominal_sign(params: PaminsaParameters) -> float:
     return float(working_mode_sign(params, NOMINAL_POSE[None])[0])
 
 
+def orientation_mask(params: PaminsaParameters, poses: np.ndarray) -> np.ndarray:
+    """Which poses (N, 4) turn the platform less than the planar singularity: R_b cos θ > R_pl.
+
+    At θ = ±arccos(R_pl/R_b) (±73.40° for the paper's set) det ∂(θ1,θ2,θ3)/∂(x,y,θ) vanishes for
+    every (x, y) (docs/working-modes.md), so the rotations beyond it are not reachable from H0.
+    """
+    return np.cos(poses[:, 2]) * params.R_b > params.R_pl
+
+
 def working_mode_mask(params: PaminsaParameters, poses: np.ndarray, J_a: np.ndarray | None = None) -> np.ndarray:
-    """Which poses (N, 4) are in the nominal working mode (that of H0): bool (N,), never raising."""
-    return working_mode_sign(params, poses, J_a) == nominal_sign(params)
+    """Which poses (N, 4) are in the nominal working mode (that of H0): bool (N,), never raising.
+
+    The determinant's sign is H0's and the platform is turned less than ±arccos(R_pl/R_b): the
+    determinant factors as (R_b cos θ − R_pl)(x² + y² − r_II(θ)²)·(a positive term), so past that
+    rotation the sign alone would accept poses beyond both singular surfaces.
+    """
+    return (working_mode_sign(params, poses, J_a) == nominal_sign(params)) & orientation_mask(params, poses)
 
 
 def check_nominal(params: PaminsaParameters, poses: np.ndarray, J_a: np.ndarray | None = None,
@@ -399,21 +413,26 @@ def check_nominal(params: PaminsaParameters, poses: np.ndarray, J_a: np.ndarray 
     """Raise :class:`WorkingModeError` at the first pose (N, 4) outside the nominal working mode.
 
     Nothing is checked with ``working_mode="any"``. The message names the sample, the pose and
-    the determinant's sign against the nominal one.
+    the determinant's sign against the nominal one (or the rotation beyond the planar singularity).
     """
     check_working_mode_name(working_mode)
     if working_mode == "any":
         return
     sign = working_mode_sign(params, poses, J_a)
     nominal = nominal_sign(params)
-    bad = sign != nominal
+    turned = ~orientation_mask(params, poses)
+    bad = (sign != nominal) | turned
     if bad.any():
         i = int(np.argmax(bad))
         pose = tuple(float(x) for x in poses[i])
+        if turned[i]:
+            limit = np.degrees(np.arccos(params.R_pl / params.R_b))
+            why = (f"the platform is turned by θ = {np.degrees(pose[2]):.6g}°, beyond the planar singularity at "
+                   f"±arccos(R_pl/R_b) = ±{limit:.2f}° (det ∂(θ1,θ2,θ3)/∂(x,y,θ) has sign {sign[i]:+.0f})")
+        else:
+            why = f"the sign of det ∂(θ1,θ2,θ3)/∂(x,y,θ) is {sign[i]:+.0f}, at H0 it is {nominal:+.0f}"
         raise WorkingModeError(
-            f"pose in another working mode (sample {i}): at {list(pose)} the sign of "
-            f"det ∂(θ1,θ2,θ3)/∂(x,y,θ) is {sign[i]:+.0f}, at H0 it is {nominal:+.0f}; the machine cannot "
-            f"reach this pose from H0 without crossing a type-II singularity (pass working_mode='any' "
-            f"to accept it)",
+            f"pose in another working mode (sample {i}): at {list(pose)} {why}; the machine cannot reach "
+            f"this pose from H0 without crossing a type-II singularity (pass working_mode='any' to accept it)",
             sign=int(sign[i]), pose=pose, index=i,
         )

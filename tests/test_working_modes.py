@@ -117,3 +117,17 @@ def test_cli_refuses_with_one_line(capsys):
     assert main(["statics", "0.315", "0", "60deg", "-0.3"]) == 1
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "another working mode" in err[0]
+
+
+def test_rotations_beyond_the_planar_singularity_are_refused(robot, params):
+    """Past |θ| = arccos(R_pl/R_b) both factors of det J_h flip: the sign alone would accept these."""
+    pose = np.array([0.2, -0.3, np.radians(75.0), -0.35])
+    assert geometry.working_mode_sign(params, pose[None])[0] == geometry.nominal_sign(params)
+    assert geometry.regular_mask(params, pose[None], 1e4, working_mode="any")[0]  # assembles, conditioned
+    with pytest.raises(pp.WorkingModeError, match=r"turned by θ = 75°, beyond the planar singularity at "
+                                                  r"±arccos\(R_pl/R_b\) = ±73.40°"):
+        robot.static_torques(pose)
+    assert not geometry.working_mode_mask(params, pose[None])[0]
+    # just inside the limit, at the centre, the pose is nominal (and singular-free enough to check)
+    inside = np.array([0.0, 0.0, np.arccos(params.R_pl / params.R_b) - 1e-3, -0.3])
+    assert geometry.working_mode_mask(params, inside[None])[0]
