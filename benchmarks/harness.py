@@ -79,7 +79,7 @@ def machine() -> dict:
         "numpy": np.__version__,
         "scipy": scipy.__version__,
         "pinocchio": pin.__version__,
-        "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+        "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
     }
 
 
@@ -257,7 +257,7 @@ def bench_context(c: Context) -> list[dict]:
     for name in ERD:
         try:
             m = load_erd(name)
-        except Exception as exc:  # noqa: BLE001 -- context only
+        except Exception as exc:
             out.append({"name": f"bare pin.rnea, {name}", "skipped": str(exc)})
             continue
         d = m.createData()

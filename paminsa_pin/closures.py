@@ -65,7 +65,7 @@ class RowSets:
             base += [3 * (n - 1) + r for r in _KEPT_ROWS[kind]]
             if kind == "p5":
                 heights.append(3 * (n - 1) + 2)
-        sets = tuple(np.array(sorted(base + [z])) for z in heights)
+        sets = tuple(np.array(sorted([*base, z])) for z in heights)
         columns = np.concatenate([passive_v, actuated_v])
         takers = tuple((r[:, None] * nv + columns[None, :]).ravel() for r in sets)
         return cls(sets, takers, theta1_q, joint6_q)  # type: ignore[arg-type]

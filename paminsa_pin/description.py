@@ -19,7 +19,6 @@ import yaml
 from .parameters import INERTIAS, LENGTHS, MASSES, PaminsaParameters
 
 
-
 def _urdf_dir() -> Path:
     """``urdf/`` of the source tree, or the same files installed as ``paminsa_pin.urdf``."""
     here = Path(__file__).resolve().parent

@@ -55,12 +55,12 @@ import pinocchio as pin
 
 from ._arrays import as_single
 from .geometry import NOMINAL_POSE
-from .robot import Paminsa
 from .parameters import PaminsaParameters
+from .robot import Paminsa
 
 __all__ = [
-    "DEFAULT_TIMESTEP",
     "DEFAULT_SOLIMP",
+    "DEFAULT_TIMESTEP",
     "MJMINVAL",
     "MjcfModel",
     "build_mjcf",
@@ -103,7 +103,7 @@ class _Body:
     inertia: pin.Inertia  # in the body frame
     sites: list[tuple[str, pin.SE3]] = field(default_factory=list)
     geoms: list[str] = field(default_factory=list)
-    children: list["_Body"] = field(default_factory=list)
+    children: list[_Body] = field(default_factory=list)
 
 
 @dataclass(frozen=True)

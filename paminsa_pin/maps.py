@@ -9,8 +9,8 @@ import scipy.ndimage
 from tqdm.auto import tqdm
 
 from .geometry import actuation_jacobian, regular_mask
-from .robot import Paminsa
 from .parameters import PaminsaParameters
+from .robot import Paminsa
 
 
 @dataclass(frozen=True)

@@ -28,7 +28,7 @@ __all__ = ["NOMINAL_POSE", "SOURCES", "PaminsaModel", "Workspace"]
 
 #: the closed-form sources every tree joint is a linear combination of, per leg then shared:
 #: β_k (rad), X4_k (m), φ_k, ψ_k (rad), then the platform's θ (rad) and the carriage height Z (m)
-SOURCES = tuple(f"{name}{k}" for k in range(3) for name in ("beta", "X4", "phi", "psi")) + ("theta", "Z")
+SOURCES = (*tuple(f"{name}{k}" for k in range(3) for name in ("beta", "X4", "phi", "psi")), "theta", "Z")
 #: per leg, each tree joint's value as a combination of the leg's sources (up to constants)
 LEG_JOINT_SOURCES = {"joint10": {"beta": 1}, "joint2": {"beta": 1}, "joint8p": {"X4": 1}, "joint8_B8": {"phi": 1},
                      "joint8_B7": {"psi": 1}, "joint9": {"psi": 1, "phi": -1}, "joint7": {"phi": 1, "psi": -1}}

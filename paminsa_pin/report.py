@@ -30,11 +30,11 @@ from .document import Figure, Paragraph, Table, to_html, to_markdown
 from .exceptions import ParameterError
 from .geometry import NOMINAL_POSE, REGULAR_REGION, regular_region_poses
 from .maps import TorqueMap, static_torque_map
-from .robot import Paminsa
 from .paper import PaperModel
 from .parameters import PaminsaParameters
 from .plots import ACTUATORS, default_vmax, efforts_figure, map_extrema, torque_map_figure
 from .report_note import MAP_TITLES, EngineSection, build_document, pct
+from .robot import Paminsa
 from .visualize import Viewer
 
 #: the specification's second reference pose S (x, y, θ, z), m and rad
@@ -352,7 +352,7 @@ def _write(params, params_source, folder: Path, map_resolution, progress, engine
     bar.update()
 
     bar.set_postfix_str("report")
-    for key, s in sections.items():
+    for s in sections.values():
         if isinstance(s, EngineSection):
             files.update({f.file.removesuffix(".png"): f.file for f in s.blocks if isinstance(f, Figure)})
     n["files"] = {**files, "report": "report.md", "html": "report.html"}

@@ -47,16 +47,16 @@ from .geometry import actuation_rates, check_nominal
 from .parameters import PaminsaParameters
 
 __all__ = [
+    "DEFAULT_END",
+    "DEFAULT_START",
     "S_DDOT_MAX",
     "TAU_PEAK",
-    "DEFAULT_START",
-    "DEFAULT_END",
     "Segment",
     "Trajectory",
-    "quintic",
-    "paper_like",
-    "through",
     "load_waypoints",
+    "paper_like",
+    "quintic",
+    "through",
 ]
 
 S_DDOT_MAX = 10.0 / math.sqrt(3.0)  # max |s''(τ)| of the quintic time law (dimensionless)
@@ -246,7 +246,7 @@ def _evaluate(segments, rest_pose, t):
     tt = np.asarray(t, dtype=float)
     if not np.all(np.isfinite(tt)):
         raise ValueError(f"trajectory times must be finite, got {t!r}")
-    shape = tt.shape + (4,)
+    shape = (*tt.shape, 4)
     tt = tt.reshape(-1)
     if not segments:  # never moves
         pose = np.broadcast_to(np.asarray(rest_pose, dtype=float), (tt.size, 4)).copy()
@@ -299,7 +299,7 @@ def _as_waypoints(waypoints) -> np.ndarray:
     if bad.any():
         i, j = np.argwhere(bad)[0]
         raise ValueError(
-            f"waypoint {i} is not finite: component {'x y θ z'.split()[j]} is {w[i, j]} "
+            f"waypoint {i} is not finite: component {['x', 'y', 'θ', 'z'][j]} is {w[i, j]} "
             f"in {w[i].tolist()}"
         )
     return w
@@ -335,7 +335,7 @@ def _segment_duration(delta: np.ndarray, a_max: float) -> float:
 def sample_times(duration: float, rate: float) -> np.ndarray:
     """Times 0, 1/rate, 2/rate, … up to and including ``duration`` (s), the last one snapped
     to ``duration`` rather than leaving an interval shorter than 1e-6 of a period."""
-    n = int(math.floor(duration * rate))
+    n = math.floor(duration * rate)
     t = np.arange(n + 1, dtype=float) / rate
     t = t[t <= duration]
     if duration - t[-1] <= 1e-6 / rate and t.size > 1:

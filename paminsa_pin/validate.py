@@ -37,18 +37,18 @@ from .robot import Paminsa
 from .trajectory import Trajectory, paper_like
 
 __all__ = [
-    "MujocoMachine",
     "InverseDynamicsComparison",
-    "ReplayResult",
+    "MujocoMachine",
     "PinocchioMjcfComparison",
+    "ReplayResult",
     "ValidationResults",
+    "compare_inverse_dynamics",
+    "comparison_figure",
     "load_mujoco",
     "mujoco_inverse_dynamics",
-    "compare_inverse_dynamics",
     "mujoco_replay",
     "pinocchio_from_mjcf",
     "run_validation",
-    "comparison_figure",
     "subsample",
 ]
 
@@ -355,7 +355,7 @@ def mujoco_replay(robot: Paminsa, traj: Trajectory, duration: float = 2.0, *,
     m.eq_solimp[:] = solimp
     m.eq_active0[:] = 1
     try:
-        n = int(round(duration / timestep))
+        n = round(duration / timestep)
         t = np.arange(n + 1) * timestep
         pose, pd_, pdd = traj.at(t)
         qa_ref, qad_ref, _ = actuation_rates(robot.params, pose, pd_, pdd)  # the reference at the step times

@@ -66,12 +66,12 @@ from .robot import Paminsa
 from .trajectory import sample_times
 
 __all__ = [
-    "Viewer",
-    "effort_colors",
     "DEFAULT_EYE",
     "DEFAULT_TARGET",
     "PLATFORM_RGBA",
     "ROOT",
+    "Viewer",
+    "effort_colors",
 ]
 
 #: default camera: the nominal platform centre seen from the front right, above the guides (m)

@@ -18,8 +18,8 @@ from hypothesis import settings
 from hypothesis import strategies as st
 
 from paminsa_pin import geometry
-from paminsa_pin.robot import Paminsa
 from paminsa_pin.parameters import PaminsaParameters
+from paminsa_pin.robot import Paminsa
 
 # CI runs the property tests on a fixed sequence of examples (reproducible failures); a developer's
 # run explores new ones and keeps what fails in .hypothesis/

@@ -27,7 +27,7 @@ def results(tmp_path_factory):
 def test_json_schema(results):
     out, _ = results
     res = json.loads(out.read_text())
-    assert MACHINE_KEYS <= set(res["machine"])
+    assert set(res["machine"]) >= MACHINE_KEYS
     assert res["quick"] is True
     items = [it for it in res["items"] if "skipped" not in it]
     assert len(items) >= 8
@@ -36,7 +36,7 @@ def test_json_schema(results):
             "naive"} <= groups
     assert "memory" not in groups  # skipped in quick mode
     for it in items:
-        assert ITEM_KEYS <= set(it), it
+        assert set(it) >= ITEM_KEYS, it
         assert isinstance(it["name"], str) and isinstance(it["unit"], str)
         assert isinstance(it["ratio"], float) and math.isfinite(it["ratio"]) and it["ratio"] > 0, it
         assert math.isfinite(it["value"]), it

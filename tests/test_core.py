@@ -11,12 +11,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import S, random_rates
 
 import paminsa_pin as pp
 from paminsa_pin import routes
 from paminsa_pin.model import PaminsaModel
-
-from conftest import S, random_rates
 
 PACKAGE = Path(pp.__file__).resolve().parent
 
@@ -87,7 +86,7 @@ def test_import_graph_has_no_cycle():
         stack.append(m)
         for d in sorted(graph.get(m, ())):
             if state.get(d) == 1:
-                cycle = stack[stack.index(d):] + [d]
+                cycle = [*stack[stack.index(d):], d]
                 pytest.fail("import cycle: " + " -> ".join(cycle))
             if d not in state:
                 dfs(d)
@@ -145,7 +144,7 @@ def test_one_robot_many_threads(robot, random_poses):
                 name, f = calls[j // n]
                 i = j % n
                 results[(t, name, i)] = f(i)
-        except Exception as exc:  # noqa: BLE001 - reported below
+        except Exception as exc:
             errors.append(exc)
 
     old = sys.getswitchinterval()
@@ -183,8 +182,10 @@ def test_threads_get_their_own_workspace(robot):
 
 
 # ---------------------------------------------------------------------- pickling
-@pytest.mark.parametrize("machine", [pp.PaminsaParameters.paper(), pp.balance(pp.PaminsaParameters.paper(), "B3", 0.05)],
-                         ids=["paper", "balanced"])
+PAPER = pp.PaminsaParameters.paper()
+
+
+@pytest.mark.parametrize("machine", [PAPER, pp.balance(PAPER, "B3", 0.05)], ids=["paper", "balanced"])
 def test_pickle_round_trip(machine, random_poses):
     robot = pp.Paminsa(machine, max_condition=5e3)
     back = pickle.loads(pickle.dumps(robot))

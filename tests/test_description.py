@@ -24,8 +24,8 @@ from paminsa_pin.description import (
     parse_sidecar,
     xacro_mappings,
 )
-from paminsa_pin.robot import Paminsa
 from paminsa_pin.parameters import INERTIAS, LENGTHS, MASSES, Counterweight, PaminsaParameters
+from paminsa_pin.robot import Paminsa
 
 OTHER = PaminsaParameters(k=2.5, R_b=0.4)
 

@@ -9,8 +9,8 @@ import pytest
 from conftest import (
     H0,
     POSE_RATES,
-    S,
     WIDE_BOX,
+    S,
     angle_error,
     leg_distances,
     pose_rates,

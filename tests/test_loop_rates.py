@@ -12,7 +12,7 @@ import pytest
 from conftest import pose_rates, random_rates, regular_pose
 from hypothesis import given, settings
 
-from paminsa_pin import closures, geometry, kinematics, routes, trajectory
+from paminsa_pin import closures, geometry, routes, trajectory
 from paminsa_pin.exceptions import SingularityError, WorkspaceError
 from paminsa_pin.loop_rates import SOURCES, loop_rates
 from paminsa_pin.statics import Payload

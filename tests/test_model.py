@@ -38,7 +38,8 @@ def test_structure(robot):
     assert tuple(robot.motor_joints) == MOTOR_JOINTS
     assert sorted(robot.model.names[1:]) == sorted(
         ["joint1", "leg1_joint5", "leg1_joint6"]
-        + [f"leg{k}_{j}" for k in LEGS for j in ("joint2", "joint10", "joint8p", "joint8_B8", "joint8_B7", "joint9", "joint7")]
+        + [f"leg{k}_{j}" for k in LEGS
+           for j in ("joint2", "joint10", "joint8p", "joint8_B8", "joint8_B7", "joint9", "joint7")]
     )
     assert list(robot.actuated_v) == [robot.v_index[n] for n in MOTOR_JOINTS]
     assert sorted([*robot.actuated_v, *robot.passive_v]) == list(range(24))
@@ -253,7 +254,8 @@ def test_kinetic_energy_references(robot):
 def test_kinetic_energy_matches_pinocchio(robot):
     q, v, _ = robot.state(S, POSE_RATES)
     d = robot.model.createData()
-    assert pin.computeKineticEnergy(robot.model, d, q, v) == pytest.approx(_kinetic_energy(robot, S, POSE_RATES), abs=1e-14)
+    expected = _kinetic_energy(robot, S, POSE_RATES)
+    assert pin.computeKineticEnergy(robot.model, d, q, v) == pytest.approx(expected, abs=1e-14)
 
 
 def test_potential_energy_difference(robot):

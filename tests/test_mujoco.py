@@ -13,12 +13,12 @@ import pytest
 
 mujoco = pytest.importorskip("mujoco", reason="MuJoCo extra not installed: pip install paminsa-pin[mujoco]")
 
+from conftest import regular_poses  # noqa: E402
+
 from paminsa_pin import validate  # noqa: E402
 from paminsa_pin.dynamics import mass_matrix  # noqa: E402
 from paminsa_pin.export import build_mjcf, to_mjcf, write_mjcf  # noqa: E402
 from paminsa_pin.trajectory import paper_like  # noqa: E402
-
-from conftest import regular_poses  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -181,8 +181,8 @@ def test_comparison_figure(tmp_path, id_comparison, replay, pin_comparison):
 def test_counterweighted_machine_exports(robot):
     """Another parameter set (B8 counterweights: extra mass on B8 beyond joint 8) exports with
     the same mass matrix too."""
-    from paminsa_pin.robot import Paminsa
     from paminsa_pin.parameters import Counterweight
+    from paminsa_pin.robot import Paminsa
 
     params = robot.params.replace(counterweights=(Counterweight("B8", 3.0, 0.13),) * 3)
     other = Paminsa(params)

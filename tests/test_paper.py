@@ -93,7 +93,7 @@ def test_reference_leg1_point9(params):
     # spec §5, leg 1 at S: X1 = 0.355965, P9 = (−0.258342, −0.412241), φ = −1.763315, ψ = 0.223671
     g = geometry.leg_geometry(params, S[None])
     X1, z5 = g.X1[0, 0], g.z5[0, 0]
-    assert X1 == pytest.approx(0.355965, abs=5e-7)
+    assert pytest.approx(0.355965, abs=5e-7) == X1
     r9, h9 = gen.point9(X1, z5, (params.k, params.R_pl, params.l_B5, params.l_B2, params.l_B4, params.l_B8))
     assert (r9, h9) == (pytest.approx(-0.258342, abs=5e-7), pytest.approx(-0.412241, abs=5e-7))
     X4 = -X1 / (params.k - 1)
@@ -224,10 +224,8 @@ def test_balancing_masses(params):
     ],
 )  # fmt: skip
 def test_balanced_sets_free_M1_M3(params, cws):
-    if cws == "mixed":  # a different counterweight on each leg
-        specs = [("joint7", 0.0), ("B3", 0.08), ("B8", 0.12)]
-    else:
-        specs = [cws] * 3
+    mixed = [("joint7", 0.0), ("B3", 0.08), ("B8", 0.12)]  # a different counterweight on each leg
+    specs = mixed if cws == "mixed" else [cws] * 3
     cw = tuple(Counterweight(loc, C.balancing_mass(params, loc, d), d) for loc, d in specs)
     m = PaperModel(params.replace(counterweights=cw))
     coef = m.coefficients
@@ -340,7 +338,7 @@ def test_closure_gradient(params, model):
     p, pd, pdd = path(np.linspace(0, 1, 5))
     terms = model.lagrange_terms(p, pd, pdd)
     # eq. (16)-(17) hold on the closed-loop state, and A q̇ = 0 along it
-    q = tuple(terms.q[:, j][None] for j in range(4)) + (terms.q[:, 4:7].T, terms.q[:, 7][None])
+    q = (*tuple(terms.q[:, j][None] for j in range(4)), terms.q[:, 4:7].T, terms.q[:, 7][None])
     s = gen.leg_closure(q, model._leg, model._par)
     np.testing.assert_allclose(s[0], 0.0, atol=1e-15)
     np.testing.assert_allclose(gen.vertical_closure(q, model._par)[0], 0.0, atol=1e-15)

@@ -54,7 +54,8 @@ def test_immutable_and_replace():
 
 
 def test_counterweight_mass():
-    assert PaminsaParameters(counterweights=BALANCED).counterweight_mass == pytest.approx(2.783 + 2.0506 + 3.8962, abs=1e-12)
+    total = PaminsaParameters(counterweights=BALANCED).counterweight_mass
+    assert total == pytest.approx(2.783 + 2.0506 + 3.8962, abs=1e-12)
     assert PaminsaParameters(counterweights=(BALANCED[0], None, None)).counterweight_mass == 2.783
 
 
@@ -207,7 +208,7 @@ def test_non_numeric(value):
 
 
 def test_negative_gravity():
-    with pytest.raises(ParameterError, match="gravity g must be >= 0 m/s², got -9.81"):
+    with pytest.raises(ParameterError, match=r"gravity g must be >= 0 m/s², got -9\.81"):
         PaminsaParameters(g=-9.81)
 
 
@@ -253,7 +254,7 @@ def test_counterweight_non_finite():
 
 
 def test_counterweight_d_rules():
-    with pytest.raises(ParameterError, match="a joint-7 counterweight sits at the joint: d must be 0, got 0.05"):
+    with pytest.raises(ParameterError, match=r"a joint-7 counterweight sits at the joint: d must be 0, got 0\.05"):
         Counterweight("joint7", 1.0, 0.05)
     for location in ("B3", "B8"):
         for d in (0.0, -0.05):

@@ -57,13 +57,13 @@ def multi() -> tuple[np.ndarray, Trajectory]:
 # ---------------------------------------------------------------------------- time law
 def test_quintic_derivatives_and_peak():
     tau = np.linspace(0, 1, 2001)
-    s, s1, s2 = quintic(tau)
+    _s, s1, s2 = quintic(tau)
     h = 1e-6
     sp, s1p, _ = quintic(tau[1:-1] + h)
     sm, s1m, _ = quintic(tau[1:-1] - h)
     np.testing.assert_allclose((sp - sm) / (2 * h), s1[1:-1], atol=1e-8)
     np.testing.assert_allclose((s1p - s1m) / (2 * h), s2[1:-1], atol=1e-7)
-    assert S_DDOT_MAX == pytest.approx(10 / math.sqrt(3), rel=1e-15)
+    assert pytest.approx(10 / math.sqrt(3), rel=1e-15) == S_DDOT_MAX
     for tp in TAU_PEAK:
         assert abs(quintic(tp)[2]) == pytest.approx(S_DDOT_MAX, rel=1e-14)
         # s''' = 60(1 − 6τ + 6τ²) vanishes there
@@ -321,7 +321,7 @@ def test_leaving_the_workspace_reports_the_time():
         through(w)
     err = info.value
     i = err.index
-    assert i is not None and 0 < i
+    assert i is not None and i > 0
     tr_t = i / 1000.0
     assert f"t = {tr_t:.6g} s" in str(err)
     assert f"sample {i}" in str(err)
@@ -386,9 +386,9 @@ def test_bad_start_end_and_dwell():
 
 
 def test_a_robot_is_not_a_parameter_set(robot):
-    with pytest.raises(TypeError, match="params must be a PaminsaParameters, got Paminsa; pass robot.params"):
+    with pytest.raises(TypeError, match=r"params must be a PaminsaParameters, got Paminsa; pass robot\.params"):
         paper_like(robot)
-    with pytest.raises(TypeError, match="got dict$"):
+    with pytest.raises(TypeError, match=r"got dict$"):
         through([[0.0, 0.0, 0.0, -0.3], [0.1, 0.0, 0.0, -0.3]], params={"k": 2})
 
 

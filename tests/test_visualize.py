@@ -135,7 +135,7 @@ def test_animation_plays_in_the_saved_page(chromium, robot, traj, tmp_path):
     # platform triad and the M4 bar are near the middle); 0 such pixels without efforts
     n_red = int(red_mask(rgb)[:, : int(0.4 * W)].sum())
     assert n_red > 150, f"the animated B10 colour did not reach red ({n_red} px)"
-    ys, xs = np.nonzero(magenta_mask(rgb))
+    ys, _xs = np.nonzero(magenta_mask(rgb))
     # final pose (0.12, 0.10, π/4, −0.20): the platform is seen higher than at z = −0.35
     assert ys.size > 100 and ys.mean() < H / 2
 
@@ -222,7 +222,7 @@ def test_effort_tracks(viewer, robot, traj):
         assert paths, f"no colour track for leg {k}"
         col = np.array(tracks[paths[0]]["material.color"].values)
         assert tracks[paths[0]]["material.color"].jstype == "color"
-        assert col.shape == (len(viewer.animation_times), 3) and (0 <= col).all() and (col <= 1).all()
+        assert col.shape == (len(viewer.animation_times), 3) and (col >= 0).all() and (col <= 1).all()
         u = np.interp(viewer.animation_times, traj.t, np.abs(tau[:, k - 1])) / np.abs(tau[:, k - 1]).max()
         np.testing.assert_allclose(col, effort_colors(u), atol=1e-12)
     scale = np.array(next(t for p, t in tracks.items() if p.endswith("/m4_effort/bar"))["scale"].values)

@@ -9,4 +9,4 @@ by ``python -m paminsa_pin.paper.generate``) in :mod:`paminsa_pin.paper.generate
 
 from .model import LagrangeTerms, PaperModel
 
-__all__ = ["PaperModel", "LagrangeTerms"]
+__all__ = ["LagrangeTerms", "PaperModel"]

@@ -68,7 +68,7 @@ def leg_energies() -> tuple[sp.Expr, sp.Expr]:
     """T_leg (eqs. (13)-(14)) and V_leg (eq. (11)) in the symbols W, WD."""
     (Mc1, Mc2, Mc3, Mc4, Mc5, Mc6q, Mc6l, Mc7, Mc8,
      Cpsid, Cphid, Mc13, Cspsi, Ccpsi, Csphi, Ccphi, Mp1, Mp2, Mp3, e3) = CF  # fmt: skip
-    x5, y5, z5, x9, y9, z9, Z, thk, psi, phi = W
+    _x5, _y5, z5, _x9, _y9, z9, Z, _thk, psi, phi = W
     x5d, y5d, z5d, x9d, y9d, z9d, Zd, thkd, psid, phid = WD
     # eq. (13); M_c6 term: quadratic Mc6q·Ż² (corrected) or linear Mc6l·Ż (printed)
     T_trans = (
@@ -195,7 +195,7 @@ def leg_tape() -> tuple[Tape, dict]:
     """The generic leg as a tape: w(q) of Appendix 1 and spec §1, §3 (point 9 robust form)."""
     x, y, th, z, thk, Z = Q
     e1, e2, boff, gam = LEG
-    k, R_pl, l_B5, l_B2, l_B4, l_B8 = PAR
+    k, R_pl, l_B5, _l_B2, l_B4, l_B8 = PAR
     t = Tape(Q, QD, QDD)
     # Appendix 1 (with γ_k, spec §1): P5k from the pose
     x5 = t.step("x5", x + R_pl * sp.cos(th + gam))

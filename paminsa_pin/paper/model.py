@@ -24,7 +24,6 @@ from ..parameters import PaminsaParameters
 from . import _generated as gen
 from .coefficients import COEFFICIENT_NAMES, PRINTED, check_typos, leg_coefficients, term_weights
 
-
 CHUNK = 2048  # samples per evaluation of the generated code (keeps temporaries in cache)
 
 
