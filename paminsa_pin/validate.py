@@ -15,6 +15,10 @@ mass matrix as the URDF/Pinocchio model):
 
 :func:`comparison_figure` draws the paper-style figure (efforts ours vs MuJoCo, replay tracking
 error). MuJoCo is imported inside the functions only: ``import paminsa_pin`` never needs it.
+
+The second independent engine, EXUDYN (the ADAMS way: motion drivers, reactions = efforts),
+lives in :mod:`paminsa_pin.exudyn_engine`; its imposed-motion efforts and its forward replay
+are exposed here as :func:`exudyn_inverse_dynamics` and :func:`exudyn_replay`.
 """
 
 from __future__ import annotations
@@ -32,6 +36,8 @@ import pinocchio as pin
 from .closures import split_efforts
 from .dynamics import inverse_dynamics, mass_matrix, reduced_mass_matrix
 from .export import DEFAULT_SOLIMP, DEFAULT_TIMESTEP, build_mjcf, solver_parameters
+from .exudyn_engine import inverse_dynamics as exudyn_inverse_dynamics  # the second engine (EXUDYN)
+from .exudyn_engine import replay as exudyn_replay
 from .geometry import actuation_rates, wrap
 from .robot import Paminsa
 from .trajectory import Trajectory, paper_like
@@ -50,6 +56,8 @@ __all__ = [
     "run_validation",
     "comparison_figure",
     "subsample",
+    "exudyn_inverse_dynamics",
+    "exudyn_replay",
 ]
 
 
