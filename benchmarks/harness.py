@@ -219,6 +219,26 @@ def bench_simulation(c: Context) -> list[dict]:
                  simulated_s=duration, wall_s=wall)]
 
 
+def bench_exudyn(c: Context) -> list[dict]:
+    """One EXUDYN imposed-motion run (motion drivers, 20 closure rows, dt = 1 ms) per simulated second."""
+    import importlib.util
+
+    name = "EXUDYN imposed-motion run (dt = 1 ms) per simulated second"
+    if importlib.util.find_spec("exudyn") is None:
+        return [{"name": name, "skipped": "exudyn not installed (pip install paminsa-pin[exudyn])"}]
+    from paminsa_pin.exudyn_engine import inverse_dynamics
+
+    dt, duration = 1e-3, (0.1 if c.quick else 0.5)
+
+    def run():
+        inverse_dynamics(c.robot, c.traj, dt, duration=duration)
+
+    wall = median_time(run, repeat=1 if c.quick else 3, warmup=0 if c.quick else 1)
+    steps = round(duration / dt)
+    return [item(name, wall / duration, "wall s / sim s", wall / steps / c.rnea,
+                 "bare pin.rnea (wall time per step)", None, simulated_s=duration, wall_s=wall)]
+
+
 def erd_robots_dir() -> Path | None:
     import site
 
@@ -375,6 +395,7 @@ ITEMS = [
     ("paper_model", bench_paper),
     ("inverse_geometry", bench_inverse_geometry),
     ("simulation", bench_simulation),
+    ("exudyn", bench_exudyn),
     ("context", bench_context),
     ("naive", bench_naive),
     ("memory", bench_memory),

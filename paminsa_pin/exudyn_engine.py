@@ -426,16 +426,12 @@ def _simulation_settings(exu, s: SolverSettings, duration: float):
     ti.newton.absoluteTolerance = s.newton_tolerance
     ti.newton.useModifiedNewton = False
     ti.newton.maxIterations = 25
-    ss.solutionSettings.writeSolutionToFile = False
-    ss.solutionSettings.sensorsWritePeriod = s.dt
-    ss.solutionSettings.writeInitialValues = True
-    ss.displayComputationTime = False
-    ss.displayStatistics = False
-    if s.linear_solver == "EigenDense":
-        ss.linearSolverType = exu.LinearSolverType.EigenDense
-        ss.linearSolverSettings.ignoreSingularJacobian = s.ignore_singular_jacobian
-    else:
-        ss.linearSolverType = exu.LinearSolverType.EigenSparse
+    ss.solution.file.write = False
+    ss.solution.sensors.writePeriod = s.dt
+    ss.show.computationTime = False
+    ss.show.statistics = False
+    ss.linearSolver.solverType = getattr(exu.LinearSolverType, s.linear_solver)
+    ss.linearSolver.ignoreSingularJacobian = s.ignore_singular_jacobian
     return ss
 
 
