@@ -220,7 +220,8 @@ def bench_simulation(c: Context) -> list[dict]:
 
 
 def bench_exudyn(c: Context) -> list[dict]:
-    """One EXUDYN imposed-motion run (motion drivers, 20 closure rows, dt = 1 ms) per simulated second."""
+    """Wall time of one EXUDYN imposed-motion run (motion drivers, 20 closure rows, dt = 1 ms) per
+    simulated second, model building and the choice of the row set included."""
     import importlib.util
 
     name = "EXUDYN imposed-motion run (dt = 1 ms) per simulated second"
