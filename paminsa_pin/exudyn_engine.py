@@ -5,7 +5,7 @@ actuators and reading the drivers' reaction efforts. EXUDYN (PyPI ``exudyn``) wo
 way: rigid bodies in absolute coordinates (position + Euler parameters), hard joints, an index-3
 DAE integrated by generalized-α, motion drivers whose Lagrange multipliers are the efforts.
 
-The EXUDYN model is built from the Pinocchio model of :class:`~paminsa_pin.model.Paminsa` (the
+The EXUDYN model is built from the Pinocchio model of :class:`~paminsa_pin.robot.Paminsa` (the
 URDF tree, its welded links already merged into one body per joint) placed at a tree
 configuration on the loop, and from its closure sidecar (``robot.closure_frames``): no second
 geometry. One rigid body per Pinocchio joint body, its frame the joint frame, its inertia
@@ -15,8 +15,8 @@ translations, 1 rotation locked); each closure anchor as a generic joint at its 
 locking the translations of B in A's axes. Two closure options:
 
 * ``"independent"`` (the ADAMS remedy): each anchor keeps only the rows of the project's own
-  structural set of 20 independent rows (:meth:`Paminsa.rows_for`); the set (which leg keeps
-  the platform-height row) is fixed for a run: the one whose passive Jacobian stays better
+  structural set of 20 independent rows (:class:`~paminsa_pin.closures.RowSets`); the set
+  (which leg keeps the platform-height row) is fixed for a run: the one whose passive Jacobian stays better
   conditioned over the run's configurations.
 * ``"full"``: all 33 rows (rank 20), solved with the dense LU and
   ``ignoreSingularJacobian``, as a cross-check.
@@ -43,7 +43,7 @@ from . import closures as _closures
 from .dynamics import inverse_dynamics as _pinocchio_inverse_dynamics
 from .exceptions import ConvergenceError
 from .geometry import actuation_rates, wrap
-from .model import Paminsa
+from .robot import Paminsa
 from .simulation import sampled_efforts
 from .trajectory import Trajectory
 
@@ -227,9 +227,9 @@ def row_set_for(robot: Paminsa, q: np.ndarray) -> tuple[int, np.ndarray]:
     Returns
     -------
     (int, numpy.ndarray)
-        The set (0 or 1, :meth:`Paminsa.rows_for`'s indexing) whose passive block J_p of the
+        The set (0 or 1, index into ``robot.row_sets.sets``) whose passive block J_p of the
         closure Jacobian has the smaller largest condition number over ``q``, and both
-        largest condition numbers (2,). :meth:`Paminsa.first_row_set` switches sets along a
+        largest condition numbers (2,). :meth:`RowSets.first` switches sets along a
         trajectory where the two legs' lever arms cross; EXUDYN keeps one set for the run.
     """
     q = np.atleast_2d(np.asarray(q, dtype=float))
@@ -237,7 +237,7 @@ def row_set_for(robot: Paminsa, q: np.ndarray) -> tuple[int, np.ndarray]:
     ws = robot.workspace()
     for qi in q:
         J = _closures.closure_jacobian(robot, qi, ws)[:, robot.passive_v]
-        for k, rows in enumerate(robot._row_sets):
+        for k, rows in enumerate(robot.row_sets.sets):
             worst[k] = max(worst[k], np.linalg.cond(J[rows]))
     return int(np.argmin(worst)), worst
 
@@ -258,7 +258,7 @@ def build_machine(robot: Paminsa, q0, v0=None, *, closures: str = "independent",
     closures : {"independent", "full"}
         The 20 independent rows of structural set ``row_set``, or all 33.
     row_set : int, optional
-        0 or 1 (default: ``robot.row_set_index(q0)``); ignored for the full set.
+        0 or 1 (default: ``robot.row_sets.index_for(q0)``); ignored for the full set.
     drivers : callable, optional
         Imposed motion: ``drivers(t) -> (q_a, q̇_a)`` (4,) each (rad, m; rad/s, m/s). The actuated
         joints become generic joints with every axis locked and the offset q_a(t) − q_a(0) on
@@ -279,7 +279,7 @@ def build_machine(robot: Paminsa, q0, v0=None, *, closures: str = "independent",
     if res > 1e-9:
         raise ValueError(f"q0 violates the closures by {res:.3g} m (> 1e-9 m): not a configuration on the loop")
     if row_set is None:
-        row_set = robot.row_set_index(q0)
+        row_set = robot.row_sets.index_for(q0)
     if row_set not in (0, 1):
         raise ValueError(f"row_set must be 0 or 1, got {row_set!r}")
     d = m.createData()
@@ -333,7 +333,7 @@ def build_machine(robot: Paminsa, q0, v0=None, *, closures: str = "independent",
     if efforts is not None:
         _motor_loads(exu, mbs, body_of, motors, motor_axis, motor_kind, efforts)
 
-    rows = robot._row_sets[row_set] if closures == "independent" else np.arange(robot.n_closure_rows)
+    rows = robot.row_sets.sets[row_set] if closures == "independent" else np.arange(robot.n_closure_rows)
     n_rows = 0
     for n, (fa_name, fb_name) in enumerate(robot.closure_frames):
         keep = [int(3 * n + r in rows) for r in range(3)]
@@ -348,7 +348,7 @@ def build_machine(robot: Paminsa, q0, v0=None, *, closures: str = "independent",
         local_b = pin.SE3(d.oMi[jb].rotation.T @ oMa.rotation, fb.placement.translation)
         m1 = mbs.AddMarker(exu.itemInterface.MarkerBodyRigid(bodyNumber=body_of[jb], localHT=local_b.homogeneous))
         mbs.AddObject(exu.itemInterface.ObjectJointGeneric(
-            markerNumbers=[m0, m1], constrainedAxes=keep + [0, 0, 0],
+            markerNumbers=[m0, m1], constrainedAxes=[*keep, 0, 0, 0],
             visualization=exu.itemInterface.VObjectJointGeneric(show=False)))
         n_rows += sum(keep)
     mbs.Assemble()
@@ -633,7 +633,7 @@ def replay(robot: Paminsa, efforts, initial_state, duration: float, dt: float, *
     duration, dt : float
         Simulated time and fixed step, s.
     closures : {"independent", "full"}
-        The 20 rows of ``robot.rows_for(q)`` at the initial configuration, or all 33.
+        The 20 rows of ``robot.row_sets.rows_for(q)`` at the initial configuration, or all 33.
     spectral_radius : float
         ρ∞ (0.9: little numerical damping of the free motion).
     newton_tolerance : float
@@ -647,7 +647,7 @@ def replay(robot: Paminsa, efforts, initial_state, duration: float, dt: float, *
     _check_run(dt, duration, closures)
     f, bad = _effort_function(efforts, effort_times)
     q0, v0 = (np.array(x, dtype=float) for x in initial_state)
-    row_set = robot.row_set_index(q0) if q0.shape == (robot.nq,) else 0
+    row_set = robot.row_sets.index_for(q0) if q0.shape == (robot.nq,) else 0
     machine = build_machine(robot, q0, v0, closures=closures, row_set=row_set, efforts=f)
     out = exu.OutputVariableType
     nodes = sorted(machine.node_of)

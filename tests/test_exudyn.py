@@ -140,7 +140,7 @@ def test_row_set_kept_for_the_run(machines, trajectories):
     the set whose passive Jacobian stays better conditioned over the whole run."""
     robot, traj = machines["paper"], trajectories[("paper", "paper_like")]
     q = robot.configuration(traj.pose)
-    first = robot.first_row_set(q)
+    first = robot.row_sets.first(q)
     assert first.any() and not first.all()
     k, worst = ee.row_set_for(robot, q)
     assert worst[k] == worst.min() and worst.max() < 1e3
@@ -150,7 +150,10 @@ def test_row_set_kept_for_the_run(machines, trajectories):
 def replay(machines, trajectories):
     robot, traj = machines["paper"], trajectories[("paper", "paper_like")]
     q0, v0, _ = robot.state(traj.pose[0], traj.pose_dot[0])
-    exact = lambda t, state: robot.inverse_dynamics(*traj.at(t))
+
+    def exact(t, state):  # at EXUDYN's own times
+        return robot.inverse_dynamics(*traj.at(t))
+
     return robot, traj, (q0, v0), validate.exudyn_replay(robot, exact, (q0, v0), 1.0, 1e-3)
 
 
@@ -200,7 +203,10 @@ def test_bad_input_is_refused(machines, trajectories):
         ee.inverse_dynamics(machines["balanced"], traj)
     with pytest.raises(ValueError, match="effort_times"):
         ee.replay(robot, np.zeros((3, 4)), (q0, np.zeros(24)), 0.01, 1e-3)
-    bad = lambda t, state: np.full(4, np.nan) if t > 0.002 else robot.static_torques(traj.pose[0])
+
+    def bad(t, state):
+        return np.full(4, np.nan) if t > 0.002 else robot.static_torques(traj.pose[0])
+
     with pytest.raises(ValueError, match=r"efforts at t = 0.003 s must be 4 finite values"):
         ee.replay(robot, bad, (q0, np.zeros(24)), 0.005, 1e-3)
 
