@@ -35,6 +35,7 @@ import math
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -131,7 +132,9 @@ def _settings(dt: float, closures: str, row_set, spectral_radius: float, toleran
                           None if full else int(row_set), "EigenDense" if full else "EigenSparse", full)
 
 
-def _check_run(dt: float, duration: float, closures: str) -> None:
+def _check_run(dt: float, duration: float, closures: str, spectral_radius: float) -> None:
+    if not (isinstance(spectral_radius, (int, float)) and 0.0 <= spectral_radius <= 1.0):
+        raise ValueError(f"spectral_radius (ρ∞ of generalized-α) must be in [0, 1], got {spectral_radius!r}")
     for name, val in (("dt", dt), ("duration", duration)):
         if not (isinstance(val, (int, float)) and math.isfinite(val) and val > 0):
             raise ValueError(f"{name} must be a finite number > 0 s, got {val!r}")
@@ -166,8 +169,8 @@ class ExudynMachine:
     row_set : int or None
     """
 
-    system_container: object
-    mbs: object
+    system_container: Any
+    mbs: Any
     robot: Paminsa
     reference_q: np.ndarray
     body_of: dict
@@ -304,7 +307,8 @@ def build_machine(robot: Paminsa, q0, v0=None, *, closures: str = "independent",
         body_of[j], node_of[j] = rb["bodyNumber"], rb["nodeNumber"]
 
     motor_index = [m.getJointId(name) for name in robot.motor_joints]
-    motors, motor_axis, motor_kind = [None] * 4, np.empty((4, 3)), [""] * 4
+    motors: list[Any] = [None] * 4
+    motor_axis, motor_kind = np.empty((4, 3)), [""] * 4
     qa0 = np.array([q0[m.idx_qs[j]] for j in motor_index])
     for j in range(1, m.njoints):
         p = m.parents[j]
@@ -537,9 +541,7 @@ def inverse_dynamics(robot: Paminsa, traj: Trajectory, dt: float = 1e-3, *, clos
     if traj.params != robot.params:
         raise ValueError("traj was built for other machine parameters than robot's")
     duration = traj.duration + JERK_WINDOW if duration is None else duration
-    _check_run(dt, duration, closures)
-    if not 0.0 <= spectral_radius <= 1.0:
-        raise ValueError(f"spectral_radius must be in [0, 1], got {spectral_radius!r}")
+    _check_run(dt, duration, closures, spectral_radius)
     duration = math.ceil(duration / dt - 1e-9) * dt
     row_set, cond = row_set_for(robot, robot.configuration(traj.pose))
     drivers = _drivers(robot, traj)
@@ -595,7 +597,8 @@ def _effort_function(efforts, effort_times):
         if effort_times is None:
             raise ValueError("sampled efforts need effort_times (s), one per sample")
         efforts = sampled_efforts(effort_times, efforts)
-    cache, bad = {}, []
+    cache: dict[float, np.ndarray] = {}
+    bad: list[str] = []
 
     def f(t):
         tau = cache.get(t)
@@ -644,18 +647,17 @@ def replay(robot: Paminsa, efforts, initial_state, duration: float, dt: float, *
     ReplayRun
     """
     exu = _exudyn()
-    _check_run(dt, duration, closures)
+    _check_run(dt, duration, closures, spectral_radius)
     f, bad = _effort_function(efforts, effort_times)
-    q0, v0 = (np.array(x, dtype=float) for x in initial_state)
-    row_set = robot.row_sets.index_for(q0) if q0.shape == (robot.nq,) else 0
-    machine = build_machine(robot, q0, v0, closures=closures, row_set=row_set, efforts=f)
+    q0, v0 = initial_state
+    machine = build_machine(robot, q0, v0, closures=closures, efforts=f)  # the row set of q0
     out = exu.OutputVariableType
     nodes = sorted(machine.node_of)
     sensors = [(_sensor(exu, machine.mbs, nodeNumber=machine.node_of[j], outputVariableType=out.Position),
                 _sensor(exu, machine.mbs, nodeNumber=machine.node_of[j], outputVariableType=out.RotationMatrix))
                for j in nodes]
     machine.mbs.Assemble()
-    settings = _settings(dt, closures, row_set, spectral_radius, newton_tolerance)
+    settings = _settings(dt, closures, machine.row_set, spectral_radius, newton_tolerance)
     seconds = _solve(exu, machine, settings, duration)
     if bad:
         raise ValueError(bad[0])

@@ -199,6 +199,8 @@ def test_bad_input_is_refused(machines, trajectories):
         ee.inverse_dynamics(robot, traj, closures="some")
     with pytest.raises(ValueError, match="dt must be"):
         ee.inverse_dynamics(robot, traj, dt=0.0)
+    with pytest.raises(ValueError, match="spectral_radius"):
+        ee.replay(robot, lambda t, s: np.zeros(4), (q0, np.zeros(24)), 0.01, 1e-3, spectral_radius=1.5)
     with pytest.raises(ValueError, match="other machine parameters"):
         ee.inverse_dynamics(machines["balanced"], traj)
     with pytest.raises(ValueError, match="effort_times"):
