@@ -229,15 +229,19 @@ def bench_exudyn(c: Context) -> list[dict]:
         return [{"name": name, "skipped": "exudyn not installed (pip install paminsa-pin[exudyn])"}]
     from paminsa_pin.exudyn_engine import inverse_dynamics
 
-    dt, duration = 1e-3, (0.1 if c.quick else 0.5)
+    dt = 1e-3
+    duration = 0.1 if c.quick else c.traj.duration  # the whole paper-like trajectory
+
+    last = {}
 
     def run():
-        inverse_dynamics(c.robot, c.traj, dt, duration=duration)
+        last["run"] = inverse_dynamics(c.robot, c.traj, dt, duration=duration)
 
-    wall = median_time(run, repeat=1 if c.quick else 3, warmup=0 if c.quick else 1)
-    steps = round(duration / dt)
-    return [item(name, wall / duration, "wall s / sim s", wall / steps / c.rnea,
-                 "bare pin.rnea (wall time per step)", None, simulated_s=duration, wall_s=wall)]
+    wall = median_time(run, repeat=1 if c.quick else 3, warmup=0)
+    simulated = float(last["run"].t[-1])  # whole steps
+    steps = round(simulated / dt)
+    return [item(name, wall / simulated, "wall s / sim s", wall / steps / c.rnea,
+                 "bare pin.rnea (wall time per step)", None, simulated_s=simulated, wall_s=wall)]
 
 
 def erd_robots_dir() -> Path | None:
