@@ -9,6 +9,7 @@ Arakelian, Guégan, Briot, "Static and dynamic analysis of the PAMINSA", ASME ID
 """
 
 from . import paper, trajectory
+from ._version import __version__
 from .balancing import balance
 from .exceptions import (
     ConvergenceError,
@@ -18,14 +19,12 @@ from .exceptions import (
     WorkingModeError,
     WorkspaceError,
 )
-from .maps import TorqueMap, static_torque_map
 from .geometry import NOMINAL_POSE
-from .robot import Paminsa, load
+from .maps import TorqueMap, static_torque_map
 from .parameters import Counterweight, PaminsaParameters
+from .robot import Paminsa, load
 from .simulation import SimulationResult, simulate
 from .statics import Payload
-
-__version__ = "0.1.0"
 
 __all__ = [
     "NOMINAL_POSE",
@@ -41,6 +40,7 @@ __all__ = [
     "TorqueMap",
     "WorkingModeError",
     "WorkspaceError",
+    "__version__",
     "balance",
     "load",
     "paper",

@@ -15,6 +15,10 @@ mass matrix as the URDF/Pinocchio model):
 
 :func:`comparison_figure` draws the paper-style figure (efforts ours vs MuJoCo, replay tracking
 error). MuJoCo is imported inside the functions only: ``import paminsa_pin`` never needs it.
+
+The second independent engine, EXUDYN (the ADAMS way: motion drivers, reactions = efforts),
+lives in :mod:`paminsa_pin.exudyn_engine`; its imposed-motion efforts and its forward replay
+are exposed here as :func:`exudyn_inverse_dynamics` and :func:`exudyn_replay`.
 """
 
 from __future__ import annotations
@@ -32,24 +36,28 @@ import pinocchio as pin
 from .closures import split_efforts
 from .dynamics import inverse_dynamics, mass_matrix, reduced_mass_matrix
 from .export import DEFAULT_SOLIMP, DEFAULT_TIMESTEP, build_mjcf, solver_parameters
+from .exudyn_engine import inverse_dynamics as exudyn_inverse_dynamics  # the second engine (EXUDYN)
+from .exudyn_engine import replay as exudyn_replay
 from .geometry import actuation_rates, wrap
 from .robot import Paminsa
 from .trajectory import Trajectory, paper_like
 
 __all__ = [
-    "MujocoMachine",
     "InverseDynamicsComparison",
-    "ReplayResult",
+    "MujocoMachine",
     "PinocchioMjcfComparison",
+    "ReplayResult",
     "ValidationResults",
+    "compare_inverse_dynamics",
+    "comparison_figure",
     "load_mujoco",
     "mujoco_inverse_dynamics",
-    "compare_inverse_dynamics",
     "mujoco_replay",
     "pinocchio_from_mjcf",
     "run_validation",
-    "comparison_figure",
     "subsample",
+    "exudyn_inverse_dynamics",
+    "exudyn_replay",
 ]
 
 
@@ -355,7 +363,7 @@ def mujoco_replay(robot: Paminsa, traj: Trajectory, duration: float = 2.0, *,
     m.eq_solimp[:] = solimp
     m.eq_active0[:] = 1
     try:
-        n = int(round(duration / timestep))
+        n = round(duration / timestep)
         t = np.arange(n + 1) * timestep
         pose, pd_, pdd = traj.at(t)
         qa_ref, qad_ref, _ = actuation_rates(robot.params, pose, pd_, pdd)  # the reference at the step times

@@ -2,18 +2,41 @@
 
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
 
 
+def workers_count(text: str) -> int:
+    """Argument type: an integer ≥ 1 (worker processes)."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be an integer ≥ 1 (worker processes), got {text.strip()!r}")
+    return value
+
+
+def scheduler_name(text: str) -> str:
+    """Argument type: ``serial`` or a scheduler address ``tcp://host:port``."""
+    if text != "serial" and "://" not in text:
+        raise argparse.ArgumentTypeError(f"must be 'serial' or an address tcp://host:port, got {text!r}")
+    return text
+
+
 def add_parser(subparsers) -> None:
-    """Register the ``study`` subcommand on the ``paminsa`` command's subparsers."""
+    """``add_study(subparsers)`` of ``paminsa``'s SUBCOMMANDS: the ``study`` subcommand."""
+    from ..cli import input_file, output_file  # here: paminsa_pin.cli imports this module first
+
     p = subparsers.add_parser("study", help="a design study (STUDY.toml) on Dask: Parquet table + summary")
-    p.add_argument("study", metavar="STUDY.toml", help="the study: base, [ranges], [choices], [sampling], [poses]")
-    p.add_argument("--out", default="results.parquet", help="Parquet table, resumed if present "
-                   "(default: results.parquet); the summary goes beside it (.md, .png)")
-    p.add_argument("--scheduler", default=None, help="'serial' (no Dask) or a Dask scheduler address "
-                   "tcp://host:port (default: an embedded local cluster, one worker process per core)")
-    p.add_argument("--workers", type=int, default=None, help="worker processes of the embedded cluster")
+    p.add_argument("study", metavar="STUDY.toml", type=input_file,
+                   help="the study: base, [ranges], [choices], [sampling], [poses]")
+    p.add_argument("--out", metavar="FILE", type=output_file, default=Path("results.parquet"),
+                   help="Parquet table, resumed if present (default: results.parquet); the summary goes "
+                   "beside it (.md, .png)")
+    p.add_argument("--scheduler", type=scheduler_name, default=None, help="'serial' (no Dask) or a Dask "
+                   "scheduler address tcp://host:port (default: an embedded local cluster, a worker per core)")
+    p.add_argument("--workers", type=workers_count, default=None, help="worker processes of the embedded cluster")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_study)
 
