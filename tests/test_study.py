@@ -414,6 +414,14 @@ def test_cli_errors(tmp_path, capsys):
     assert "must be an integer ≥ 1 (worker processes)" in capsys.readouterr().err
 
 
+def test_example_takes_help(tmp_path):
+    script = ROOT / "examples" / "studies" / "k_and_balancing.py"
+    proc = subprocess.run([sys.executable, str(script), "--help"], cwd=tmp_path, env=ENV, capture_output=True,
+                          text=True, timeout=120, check=False)
+    assert proc.returncode == 0 and proc.stdout.startswith("usage: k_and_balancing.py")
+    assert list(tmp_path.iterdir()) == []
+
+
 # ---------------------------------------------------------------------------- summary
 def test_pareto_front_and_summary(serial, tmp_path):
     front = pareto_front(serial)
