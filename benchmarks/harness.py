@@ -369,32 +369,37 @@ def bench_naive(c: Context) -> list[dict]:
 def bench_study(c: Context) -> list[dict]:
     """Design-study throughput: serial against the embedded LocalCluster of 2 worker processes.
 
-    Distinct designs (a Sobol sample of k, l_B4 and the counterweight option) so no design is a
-    cache hit; the cluster is timed warm (started and its workers' imports done beforehand), its
-    start-up is an item of its own.
+    Both warm (the serial process and the workers have evaluated designs before); each repetition
+    times the same fresh designs (a Sobol sample of k, l_B4 and the counterweight option, never
+    seen before by either, so no cache hit) serially then on the cluster, and the medians are kept:
+    the shared machine's parallel capacity varies from minute to minute. The cluster's start-up is
+    an item of its own.
     """
     from paminsa_pin import study
     from paminsa_pin.study.runner import client_for
 
     space = study.DesignSpace(ranges={"k": (2.5, 4.0), "l_B4": (0.55, 0.70)},
                               choices={"balance": ["none", "joint7", "B3:0.05"]})
-    n = 8 if c.quick else 48
-    designs, warmup = space.sample(n, seed=0), space.sample(4, seed=1)
-    t0 = time.perf_counter()
-    study.run(designs, scheduler="serial", progress=False)
-    serial = time.perf_counter() - t0
+    n, reps = (8, 1) if c.quick else (16, 3)
+    serial, cluster = [], []
+    study.run(space.sample(4, seed=100), scheduler="serial", progress=False)
     t0 = time.perf_counter()
     with client_for(None, 2) as client:
         startup = time.perf_counter() - t0
-        study.run(warmup, scheduler=client, progress=False)
-        t0 = time.perf_counter()
-        study.run(designs, scheduler=client, progress=False)
-        cluster = time.perf_counter() - t0
-    per_design = serial / n
+        study.run(space.sample(4, seed=101), scheduler=client, progress=False)
+        for rep in range(reps):
+            designs = space.sample(n, seed=rep)
+            for scheduler, times in (("serial", serial), (client, cluster)):
+                t0 = time.perf_counter()
+                study.run(designs, scheduler=scheduler, progress=False)
+                times.append(time.perf_counter() - t0)
+    ratio = statistics.median(s / p for s, p in zip(serial, cluster))
+    per_design = statistics.median(serial) / n
     return [
-        item("design study, serial", n / serial, "designs/s", 1.0, "serial throughput", None, designs=n),
-        item("design study, embedded LocalCluster of 2 workers", n / cluster, "designs/s", serial / cluster,
-             "serial throughput", ">= 1.7", designs=n),
+        item("design study, serial", 1 / per_design, "designs/s", 1.0, "serial throughput", None, designs=n,
+             repeats=reps),
+        item("design study, embedded LocalCluster of 2 workers", n / statistics.median(cluster), "designs/s",
+             ratio, "serial throughput", ">= 1.7", designs=n, repeats=reps),
         item("design study, seconds per design (serial)", per_design, "s", per_design / c.rnea, "bare pin.rnea",
              None),
         item("design study, embedded cluster start-up (2 workers)", startup, "s", startup / per_design,
