@@ -134,6 +134,22 @@ def test_grid():
         SPACE.grid({"k": 3})
 
 
+def test_study_file_with_a_base_file(tmp_path):
+    base = pp.PaminsaParameters.paper().replace(m_pl=3.0)
+    (tmp_path / "params").mkdir()
+    base.to_toml(tmp_path / "params" / "heavy.toml")
+    path = tmp_path / "STUDY.toml"
+    path.write_text('base = "params/heavy.toml"\n[choices]\nk = [2.5, 3.5]\n'
+                    '[sampling]\nmethod = "random"\nn = 5\nseed = 2\n[poses]\nn = 50\n')
+    spec = load_study(path)
+    assert spec.designs.base == base and spec.poses == study.PoseSample(50, 0)
+    assert [d["k"] for d in spec.designs] == [d["k"] for d in spec.space.sample(5, method="random", seed=2)]
+    assert {d["k"] for d in spec.designs} <= {2.5, 3.5}
+    path.write_text('[ranges]\nk = [2.5, 3.5]\n[sampling]\nmethod = "halton"\nn = 4\n')
+    with pytest.raises(ParameterError, match=r"STUDY\.toml: method must be one of"):
+        load_study(path)
+
+
 def test_bad_spaces_and_designs_are_refused():
     with pytest.raises(ParameterError, match=r"l_B7 is derived \(l_B7 = l_B4/k"):
         study.DesignSpace(ranges={"l_B7": (0.1, 0.3)})
