@@ -93,12 +93,49 @@ def _mujoco_section(robot: Paminsa, traj, folder: Path) -> EngineSection:
                          errors={f"MuJoCo replay (RK4, h = {rep.timestep:g} s)": (rep.t, rep.error)})
 
 
+def _exudyn_section(robot: Paminsa, traj, folder: Path) -> EngineSection:
+    from . import exudyn_engine
+
+    results = exudyn_engine.validation_runs(robot, traj)  # 1 ms and 0.5 ms
+    ex = exudyn_engine.summary(results)
+    exudyn_engine.validation_figure(results, folder / "exudyn_validation.png")
+    rows = [
+        ((f"dt = {r['dt_s'] * 1e3:g} ms: largest |Δτ| / peak |τ| outside the {ex['window_s'] * 1e3:g}-ms windows "
+          "after each departure and arrival"), *(pct(x) for x in r["relative_error_outside_windows"]))
+        for r in ex["runs"]
+    ] + [
+        (f"dt = {r['dt_s'] * 1e3:g} ms: the same inside those windows (the quintic's jerk jumps there)",
+         *(pct(x) for x in r["relative_error_in_windows"]))
+        for r in ex["runs"]
+    ]  # fmt: skip
+    blocks = [
+        Paragraph(f"{ex['engine']} redoes the paper's own validation the ADAMS way: absolute coordinates, hard "
+                  "constraints (the " f"{ex['closure_rows']} independent closure rows), an index-3 DAE solved by "
+                  f"generalized-α (ρ∞ = {ex['spectral_radius']:g}, Newton tolerance {ex['newton_tolerance']:g}); "
+                  "motion drivers impose q_a(t) of the trajectory on M1–M4 and their reactions are the efforts."),
+        Table(("comparison", *ACTUATORS), rows,
+              caption="EXUDYN's imposed-motion efforts against paminsa-pin's inverse dynamics along the "
+                      "paper-like trajectory (error relative to each actuator's peak effort)."),
+        Figure("exudyn_validation.png", "Top: efforts of M1–M4 along the paper-like trajectory, paminsa-pin "
+               "(lines) and EXUDYN's motion-driver reactions at dt = 1 ms (markers), N·m for M1–M3 and N for M4. "
+               "Bottom: their difference relative to each actuator's peak at dt = 1 ms and 0.5 ms (log scale); "
+               "shaded, the 5 ms after each departure and arrival, where the quintic's jerk jumps.",
+               alt="EXUDYN validation"),
+    ]  # fmt: skip
+    a0 = results.agreements[0]
+    return EngineSection(ex, blocks,
+                         efforts={f"EXUDYN motion drivers (dt = {a0.run.settings.dt * 1e3:g} ms)": (a0.run.t,
+                                                                                                    a0.run.tau)})
+
+
 #: the optional engines: key → (section title, the module it needs, the pip extra, the function).
 #: Each runs when its module imports (or when named in ``run_report(engines=...)``); otherwise its
 #: section says it was skipped and why.
 ENGINES = {
     "mujoco": ("MuJoCo cross-validation (the role of ADAMS in the paper)", "mujoco", "mujoco",
                _mujoco_section),
+    "exudyn": ("EXUDYN: the paper's ADAMS check redone with motion drivers", "exudyn", "exudyn",
+               _exudyn_section),
 }
 
 

@@ -43,22 +43,28 @@ def chromium() -> str:
     return path
 
 
-def _has_mujoco() -> bool:
+def _has(module: str) -> bool:
     try:
-        import mujoco  # noqa: F401
+        __import__(module)
     except ImportError:
         return False
     return True
+
+
+def _engines() -> int:
+    """How many optional engines (each with one figure) the report includes here."""
+    return _has("mujoco") + _has("exudyn")
 
 
 def test_files(report):
     out, numbers = report
     promised = ["report.md", "report.html", "report.json", "fig3_as_given.png", "fig3_balanced.png",
                 "fig6_7_dynamics.png", "animation.html"]
-    if _has_mujoco():
-        promised.append("mujoco_validation.png")
-    else:
-        assert "mujoco" in numbers["engines_skipped"]
+    for engine in ("mujoco", "exudyn"):
+        if _has(engine):
+            promised.append(f"{engine}_validation.png")
+        else:
+            assert engine in numbers["engines_skipped"]
     for name in promised:
         assert (out / name).stat().st_size > 0, name
         if name.endswith(".png"):
@@ -232,7 +238,7 @@ def test_html_renders_in_chromium(report, chromium, tmp_path):
     assert m, f"the page did not render (exit {proc.returncode}): {proc.stderr[-2000:]}"
     result = json.loads(m.group(1).replace("&quot;", '"').replace("&amp;", "&"))
     assert result["h1"] == "PAMINSA report"
-    assert len(result["imgs"]) == page.count("<img ") == 3 + _has_mujoco()
+    assert len(result["imgs"]) == page.count("<img ") == 3 + _engines()
     assert all(done and width > 200 for done, width in result["imgs"]), result["imgs"]
     assert result["control"] == 0  # a broken image is detected
     assert result["frames"] == ["animation.html"] and result["errors"] == []
@@ -315,3 +321,18 @@ def test_refuses_to_replace_other_folders_before_any_work(tmp_path, monkeypatch)
         with pytest.raises(IsADirectoryError, match="current folder"):
             report_module.run_report(out=out, progress=False)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.txt", "r"]
+
+
+def test_exudyn_section_matches_its_engine(report):
+    """The EXUDYN section's numbers are the engine's agreement along the paper-like trajectory:
+    ≤ 1e-4 of each peak outside the jerk windows at 1 ms, second order in the step."""
+    if not _has("exudyn"):
+        pytest.skip("exudyn not installed: pip install -e '.[exudyn]'")
+    out, numbers = report
+    ex = numbers["exudyn"]
+    one, half = ex["runs"][0], ex["runs"][1]
+    assert one["dt_s"] == 1e-3 and half["dt_s"] == 5e-4
+    assert max(one["relative_error_outside_windows"]) <= 1e-4
+    assert min(np.array(one["relative_error_outside_windows"]) / half["relative_error_outside_windows"]) >= 3
+    md = (out / "report.md").read_text()
+    assert "## EXUDYN" in md and "exudyn_validation.png" in md
