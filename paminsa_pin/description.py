@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import yaml
+from numpy.typing import NDArray
 
 from .parameters import INERTIAS, LENGTHS, MASSES, PaminsaParameters
 
@@ -113,20 +114,21 @@ def load_description(params: PaminsaParameters) -> Description:
     return build_description(params)
 
 
-def link_inertials(urdf: str) -> dict[str, tuple[float, np.ndarray, np.ndarray]]:
+def link_inertials(urdf: str) -> dict[str, tuple[float, NDArray[np.float64], NDArray[np.float64]]]:
     """Every link of a URDF with a positive mass: name → (mass kg, centre of mass m in the link
     frame, 3×3 inertia kg·m² about it, in the link axes; the inertial origins carry no rotation)."""
-    out = {}
+    out: dict[str, tuple[float, NDArray[np.float64], NDArray[np.float64]]] = {}
     for link in ET.fromstring(urdf.encode()).iter("link"):
         inertial = link.find("inertial")
         if inertial is None:
             continue
-        mass = float(inertial.find("mass").get("value"))
+        name = _attribute(link, "name", "a <link>")
+        mass = float(_attribute(_child(inertial, "mass", name), "value", f"the <mass> of link {name}"))
         if mass <= 0:
             continue
         origin = inertial.find("origin")
         com = np.array([float(c) for c in origin.get("xyz", "0 0 0").split()]) if origin is not None else np.zeros(3)
-        i = inertial.find("inertia").attrib
+        i = _child(inertial, "inertia", name).attrib
         inertia = np.array(
             [
                 [float(i["ixx"]), float(i["ixy"]), float(i["ixz"])],
@@ -134,8 +136,24 @@ def link_inertials(urdf: str) -> dict[str, tuple[float, np.ndarray, np.ndarray]]
                 [float(i["ixz"]), float(i["iyz"]), float(i["izz"])],
             ]
         )
-        out[link.get("name")] = (mass, com, inertia)
+        out[name] = (mass, com, inertia)
     return out
+
+
+def _child(inertial: ET.Element, tag: str, link: str) -> ET.Element:
+    """The ``<tag>`` element of the ``<inertial>`` of ``link``; ValueError if the URDF lacks it."""
+    element = inertial.find(tag)
+    if element is None:
+        raise ValueError(f"URDF link {link!r}: <inertial> has no <{tag}> element")
+    return element
+
+
+def _attribute(element: ET.Element, key: str, what: str) -> str:
+    """Attribute ``key`` of ``element`` (``what`` names it in the message); ValueError if absent."""
+    value = element.get(key)
+    if value is None:
+        raise ValueError(f"URDF: {what} has no {key!r} attribute")
+    return value
 
 
 def parse_sidecar(text: str) -> tuple[list[tuple[str, str]], list[str]]:

@@ -13,6 +13,7 @@ import html
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TypeAlias
 
 
 @dataclass(frozen=True)
@@ -57,15 +58,19 @@ class Page:
     height_px: int = 480
 
 
+#: one block of a :class:`Document`
+Block: TypeAlias = Heading | Paragraph | Table | Figure | Page
+
+
 @dataclass
 class Document:
     """A titled list of blocks (:class:`Heading`, :class:`Paragraph`, :class:`Table`,
     :class:`Figure`, :class:`Page`), in reading order."""
 
     title: str
-    blocks: list = field(default_factory=list)
+    blocks: list[Block] = field(default_factory=list)
 
-    def add(self, *blocks) -> None:
+    def add(self, *blocks: Block) -> None:
         """Append blocks at the end."""
         self.blocks.extend(blocks)
 

@@ -52,6 +52,7 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import NDArray
 
 from ._arrays import as_single
 from .geometry import NOMINAL_POSE
@@ -241,12 +242,13 @@ def _with(I: pin.Inertia, dI: np.ndarray) -> pin.Inertia:
     return pin.Inertia(I.mass, I.lever, I.inertia + dI)
 
 
-def _gauge(I_body: pin.Inertia, I_donor: pin.Inertia | None, u_donor, b0: float) -> float | None:
-    """Largest b ≤ b0 (halving) that makes the body (+b·I₃) and the donor (−b·uuᵀ) valid."""
+def _gauge(I_body: pin.Inertia, donor: tuple[pin.Inertia, NDArray[np.float64]] | None, b0: float) -> float | None:
+    """Largest b ≤ b0 (halving) that makes the body (+b·I₃) and the donor (inertia, axis u: −b·uuᵀ) valid."""
     b = b0
     while b >= 1e3 * MJMINVAL:
         ok = _valid_mujoco_inertia(_with(I_body, b * np.eye(3)))
-        if ok and I_donor is not None:
+        if ok and donor is not None:
+            I_donor, u_donor = donor
             ok = _valid_mujoco_inertia(_with(I_donor, -b * np.outer(u_donor, u_donor)))
         if ok:
             return b
@@ -349,19 +351,22 @@ def _layout(robot: Paminsa, gauge: float) -> tuple[_Body, dict, dict]:
         kind, u_body, donor_id = _rotation_structure(model, data, last)
         if kind == "general":
             raise ValueError(reason + " and its angular velocity is not along one fixed axis: no null gauge")
-        donor, u_donor = None, None
+        donor: tuple[_Body, NDArray[np.float64]] | None = None  # (body, the rotation axis in its frame)
         if kind == "axis":
-            donor = by_pin[donor_id]
-            if donor.pin_ids[-1] != donor_id:
+            giver = by_pin[donor_id]
+            if giver.pin_ids[-1] != donor_id:
                 raise ValueError(reason + f"; its donor {model.names[donor_id]!r} is a merged body")
-            u_donor = data.oMi[donor_id].rotation.T @ data.oMi[last].rotation @ u_body
-        b = _gauge(body.inertia, None if donor is None else donor.inertia, u_donor, gauge)
+            donor = (giver, data.oMi[donor_id].rotation.T @ data.oMi[last].rotation @ u_body)
+        b = _gauge(body.inertia, None if donor is None else (donor[0].inertia, donor[1]), gauge)
         if b is None:
-            raise ValueError(reason + f"; its donor {donor.name!r} cannot give any rotational inertia")
+            if donor is None:
+                raise ValueError(reason + f"; no gauge b·I₃ with b ≥ {1e3 * MJMINVAL:g} kg·m² makes it valid")
+            raise ValueError(reason + f"; its donor {donor[0].name!r} cannot give any rotational inertia")
         body.inertia = _with(body.inertia, b * np.eye(3))
         if donor is not None:
-            donor.inertia = _with(donor.inertia, -b * np.outer(u_donor, u_donor))
-        gauges[body.name] = (None if donor is None else donor.name, b)
+            giver, u_donor = donor
+            giver.inertia = _with(giver.inertia, -b * np.outer(u_donor, u_donor))
+        gauges[body.name] = (None if donor is None else donor[0].name, b)
     return root, merged, gauges
 
 

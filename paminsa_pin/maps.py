@@ -89,7 +89,7 @@ def static_torque_map(
         Show a tqdm progress bar.
     """
     robot = robot or Paminsa(params)
-    nx, ny = (resolution, resolution) if np.isscalar(resolution) else resolution
+    nx, ny = (resolution, resolution) if isinstance(resolution, (int, np.integer)) else resolution
     if nx < 2 or ny < 2 or not (x_range[1] > x_range[0] and y_range[1] > y_range[0]):
         raise ValueError(f"need ≥ 2 points and increasing ranges, got {resolution}, {x_range}, {y_range}")
     if not np.all(np.isfinite([theta, z, *x_range, *y_range])):

@@ -235,7 +235,7 @@ class PaminsaParameters:
             if cw[leg - 1] is not None:
                 raise ParameterError(f"leg {leg} has two counterweights")
             cw[leg - 1] = Counterweight(entry.get("location"), entry.get("mass"), entry.get("d", 0.0))
-        params = cls(**kwargs, counterweights=tuple(cw))
+        params = cls(**kwargs, counterweights=(cw[0], cw[1], cw[2]))
         for key, value in derived.items():
             expected = getattr(params, key)
             _check_finite(key, value)

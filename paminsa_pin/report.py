@@ -26,7 +26,7 @@ from tqdm.auto import tqdm
 
 from . import simulation, trajectory
 from .balancing import balance
-from .document import Figure, Paragraph, Table, to_html, to_markdown
+from .document import Block, Figure, Paragraph, Table, to_html, to_markdown
 from .exceptions import ParameterError
 from .geometry import NOMINAL_POSE, REGULAR_REGION, regular_region_poses
 from .maps import TorqueMap, static_torque_map
@@ -73,7 +73,7 @@ def _mujoco_section(robot: Paminsa, traj, folder: Path) -> EngineSection:
          f"h = {mj['replay_timestep_s']:g} s, {rep.t[-1]:g} s): max |q_a − q_a,ref| [rad, rad, rad, m]"),
          *(f"{x:.1e}" for x in mj["replay_max_error"])),
     ]  # fmt: skip
-    blocks = [
+    blocks: list[Block] = [
         Paragraph("MuJoCo plays the role ADAMS plays in the paper: an independent engine reading the same "
                   "machine (exported as MJCF, `paminsa mjcf`), whose loops are closed by equality "
                   "constraints."),
@@ -253,8 +253,11 @@ def _write(params, params_source, folder: Path, map_resolution, progress, engine
             n.setdefault("balancing", {})[key] = {"option": option, "d_m": d, "error": str(exc)}
             continue
         balanced[key] = Paminsa(bp)
+        added = bp.counterweights[0]
+        if added is None:  # balance() puts the same counterweight on every leg
+            raise RuntimeError(f"balance(option={option!r}, d={d}) left leg 1 without a counterweight")
         n.setdefault("balancing", {})[key] = {
-            "option": option, "d_m": d, "mass_per_leg_kg": bp.counterweights[0].mass,
+            "option": option, "d_m": d, "mass_per_leg_kg": added.mass,
             "added_mass_kg": bp.counterweight_mass, **_statics_check(balanced[key], check),
         }  # fmt: skip
     bar.update()
@@ -302,15 +305,16 @@ def _write(params, params_source, folder: Path, map_resolution, progress, engine
     bar.update()
 
     bar.set_postfix_str("engines")
-    sections = {}  # key -> EngineSection, or the reason it was skipped
+    sections: dict[str, EngineSection | str] = {}  # key -> EngineSection, or the reason it was skipped
     for key, (_, module, extra, run) in ENGINES.items():
         if engines is not None and key not in engines:
             sections[key] = "not requested (`run_report(engines=...)`)"
         elif not _installed(module):
             sections[key] = f"the `{module}` module is not installed (`pip install paminsa-pin[{extra}]`)"
         else:
-            sections[key] = run(robot, traj, folder)
-            n[key] = sections[key].summary
+            section = run(robot, traj, folder)
+            sections[key] = section
+            n[key] = section.summary
     n["engines_skipped"] = {k: v for k, v in sections.items() if isinstance(v, str)}
     bar.update()
 

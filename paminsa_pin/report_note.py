@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .document import Document, Figure, Heading, Page, Paragraph, Table
+from .document import Block, Document, Figure, Heading, Page, Paragraph, Table
 from .geometry import REGULAR_REGION
 from .parameters import INERTIAS, LENGTHS, MASSES, PaminsaParameters
 from .plots import ACTUATORS, UNITS
@@ -44,7 +44,7 @@ class EngineSection:
     its section, and curves drawn into the efforts figure (label → (t [s], (K, 4) array))."""
 
     summary: dict
-    blocks: list
+    blocks: list[Block]
     efforts: dict = field(default_factory=dict)
     errors: dict = field(default_factory=dict)
 
@@ -74,7 +74,7 @@ _PARAMETER_MEANING = {
 
 
 def _parameter_rows(params: PaminsaParameters) -> list[tuple[str, ...]]:
-    rows = []
+    rows: list[tuple[str, ...]] = []
     for name in ("k", *LENGTHS, *MASSES, *INERTIAS, "g"):
         if name in _PARAMETER_MEANING:
             unit, meaning = _PARAMETER_MEANING[name]
@@ -92,7 +92,7 @@ def _parameter_rows(params: PaminsaParameters) -> list[tuple[str, ...]]:
     return rows
 
 
-def _definitions(n: dict) -> list:
+def _definitions(n: dict) -> list[Block]:
     count, seed = n["check_poses"]["count"], n["check_poses"]["seed"]
     return [
         Heading("Definitions"),
@@ -148,8 +148,8 @@ def _split(values, unit3: str, unit4: str) -> str:
     return ", ".join(fmt(x) for x in values[:3]) + f" {unit3}; {fmt(values[3])} {unit4}"
 
 
-def _statics_blocks(n: dict) -> list:
-    rows = []
+def _statics_blocks(n: dict) -> list[Block]:
+    rows: list[tuple[str, ...]] = []
     for name in ("H0", "S"):
         ig, st = n["inverse_geometry"][name], n["statics"][name]
         rows.append((name, _pose(ig["pose"]), _split(ig["q_a"], "rad", "m"),
@@ -163,14 +163,14 @@ def _statics_blocks(n: dict) -> list:
     ]  # fmt: skip
 
 
-def _balancing_blocks(n: dict, params: PaminsaParameters) -> list:
+def _balancing_blocks(n: dict, params: PaminsaParameters) -> list[Block]:
     g, region = n["as_given"], f"the {n['check_poses']['count']} random poses of the regular test region"
     cw = [c for c in params.counterweights if c is not None]
     cw_text = ("no counterweights" if not cw else
                "counterweights " + "; ".join(f"leg {i + 1}: {c.mass:.5g} kg at {c.location}"
                                              + (f", d = {c.d:g} m" if c.d else "")
                                              for i, c in enumerate(params.counterweights) if c is not None))
-    blocks = [Heading("Static balancing (paper eqs. (7)–(8))")]
+    blocks: list[Block] = [Heading("Static balancing (paper eqs. (7)–(8))")]
     if g["balanced"]:
         blocks.append(Paragraph(
             f"**The machine as given is balanced** ({cw_text}): over {region}, max |τ_st| of M1–M3 = "
@@ -191,7 +191,7 @@ def _balancing_blocks(n: dict, params: PaminsaParameters) -> list:
             f"{w['max_abs_tau_M1_M3_Nm']:.4g} N·m, M4 force from {fmt(w['M4_force_range_N'][0])} to "
             f"{fmt(w['M4_force_range_N'][1])} N."
         ))
-    rows = []
+    rows: list[tuple[str, ...]] = []
     for b in n["balancing"].values():
         d = "—" if b["d_m"] is None else f"{b['d_m']:g}"
         if "error" in b:
@@ -215,7 +215,7 @@ def _balancing_blocks(n: dict, params: PaminsaParameters) -> list:
     return blocks
 
 
-def _maps_blocks(n: dict) -> list:
+def _maps_blocks(n: dict) -> list[Block]:
     maps = n["maps"]
     vmax = next(iter(maps.values()))["colour_bound_Nm"]
     res = n.get("map_resolution")
@@ -224,8 +224,8 @@ def _maps_blocks(n: dict) -> list:
                   + " minus the poses beyond the black boundary — a type-II (parallel) singularity curve "
                   "where the static torques grow without bound; poses with the Jacobian's condition number "
                   "above 1e4 are left out")  # fmt: skip
-    blocks = [Heading("Torque maps (paper Fig. 3)"),
-              Paragraph(f"Each map shows τ_st of M1, M2 and M3 over {region_map}.")]
+    blocks: list[Block] = [Heading("Torque maps (paper Fig. 3)"),
+                           Paragraph(f"Each map shows τ_st of M1, M2 and M3 over {region_map}.")]
     for label, m in maps.items():
         if m["round_off"]:
             scale = f"the same ±{vmax:.3g} N·m scale as the other map" if len(maps) > 1 else \
@@ -260,7 +260,7 @@ def _maps_blocks(n: dict) -> list:
     return blocks
 
 
-def _dynamics_blocks(n: dict, sections: dict) -> list:
+def _dynamics_blocks(n: dict, sections: dict) -> list[Block]:
     dy, rp = n["dynamics"], n["replay"]
     extra = [label for *_, s in sections.values() if isinstance(s, EngineSection)
              for label in (*s.efforts, *s.errors)]
@@ -325,8 +325,8 @@ def build_document(n: dict, params: PaminsaParameters, sections: dict) -> Docume
               caption=f"Every parameter of the machine — {n['params_source']}; inertias about the centre "
                       "of mass."),
     )  # fmt: skip
-    cws = [(str(i + 1), c.location, f"{c.mass:.6g}", f"{c.d:g}") for i, c in enumerate(params.counterweights)
-           if c is not None]  # fmt: skip
+    cws: list[tuple[str, ...]] = [(str(i + 1), c.location, f"{c.mass:.6g}", f"{c.d:g}")
+                                  for i, c in enumerate(params.counterweights) if c is not None]  # fmt: skip
     doc.add(Table(("leg", "location", "mass [kg]", "d [m]"), cws, caption="Counterweights of the parameter "
                   "set.") if cws else Paragraph("Counterweights: none."))
     doc.add(

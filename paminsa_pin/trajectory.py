@@ -137,7 +137,8 @@ class Segment:
     @property
     def peak_times(self) -> tuple[float, float]:
         """The two times where |s''| (hence every acceleration component) peaks, s."""
-        return tuple(self.t0 + tau * self.duration for tau in TAU_PEAK)
+        first, second = TAU_PEAK
+        return self.t0 + first * self.duration, self.t0 + second * self.duration
 
 
 def _linear_norm(delta) -> float:

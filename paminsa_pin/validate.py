@@ -25,9 +25,11 @@ import time
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Protocol
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
 
 from .closures import split_efforts
 from .dynamics import inverse_dynamics, mass_matrix, reduced_mass_matrix
@@ -64,6 +66,37 @@ def _mujoco():
 
 
 # ---------------------------------------------------------------------------- the MuJoCo machine
+# mujoco ships no type stubs: these protocols are the parts of its structs this module uses
+class _MjOption(Protocol):
+    timestep: float
+    integrator: int
+    disableflags: int
+
+
+class _MjModel(Protocol):
+    nv: int
+    opt: _MjOption
+    eq_solref: NDArray[np.float64]
+    eq_solimp: NDArray[np.float64]
+    eq_active0: NDArray[np.bool_]
+
+
+class _MjData(Protocol):
+    time: float
+    qpos: NDArray[np.float64]
+    qvel: NDArray[np.float64]
+    qacc: NDArray[np.float64]
+    ctrl: NDArray[np.float64]
+    qfrc_inverse: NDArray[np.float64]
+    nefc: int
+    efc_type: NDArray[np.int32]
+    efc_pos: NDArray[np.float64]
+    efc_J: NDArray[np.float64]
+    efc_J_rownnz: NDArray[np.int32]
+    efc_J_rowadr: NDArray[np.int32]
+    efc_J_colind: NDArray[np.int32]
+
+
 @dataclass
 class MujocoMachine:
     """A compiled MuJoCo model of the machine and its index maps to the Pinocchio model.
@@ -83,8 +116,8 @@ class MujocoMachine:
         MuJoCo qpos addresses of the actuators' joints (θ1, θ2, θ3, Z).
     """
 
-    model: object
-    data: object
+    model: _MjModel
+    data: _MjData
     xml: str
     qpos_index: np.ndarray
     dof_index: np.ndarray
@@ -173,7 +206,7 @@ def subsample(n_total: int, n: int | None) -> np.ndarray:
 
 
 # ---------------------------------------------------------------------------- 1. inverse dynamics
-def mujoco_inverse_dynamics(robot: Paminsa, traj: Trajectory, *, samples=None,
+def mujoco_inverse_dynamics(robot: Paminsa, traj: Trajectory, *, samples: ArrayLike | None = None,
                             mj: MujocoMachine | None = None, return_residual: bool = False):
     """Actuator efforts computed by MuJoCo along a trajectory, (N, 4).
 
@@ -215,10 +248,10 @@ def mujoco_inverse_dynamics(robot: Paminsa, traj: Trajectory, *, samples=None,
     return (tau, res) if return_residual else tau
 
 
-def _indices(traj: Trajectory, samples) -> np.ndarray:
+def _indices(traj: Trajectory, samples: ArrayLike | None) -> np.ndarray:
     if samples is None:
         return np.arange(len(traj))
-    if np.isscalar(samples):
+    if isinstance(samples, (int, np.integer)):
         return subsample(len(traj), int(samples))
     idx = np.asarray(samples, dtype=int)
     if idx.ndim != 1 or idx.size == 0 or idx.min() < 0 or idx.max() >= len(traj):
@@ -459,8 +492,8 @@ class PinocchioMjcfComparison:
     closure_residual: float
     effort_relative_error: np.ndarray
     n_configurations: int
-    efforts: np.ndarray = field(repr=False, default=None)
-    efforts_ours: np.ndarray = field(repr=False, default=None)
+    efforts: np.ndarray | None = field(repr=False, default=None)
+    efforts_ours: np.ndarray | None = field(repr=False, default=None)
 
 
 def _mjcf_text(mjcf) -> str:
@@ -474,12 +507,21 @@ def _mjcf_text(mjcf) -> str:
 
 def _subjoint_names(xml: str) -> dict[str, list[str]]:
     """First joint name → the joints of its MJCF body (for Pinocchio's composite joints)."""
-    out = {}
+    out: dict[str, list[str]] = {}
     for body in ET.fromstring(xml).iter("body"):
-        names = [j.get("name") for j in body.findall("joint")]
+        names = [_joint_name(j, body) for j in body.findall("joint")]
         if names:
             out[names[0]] = names
     return out
+
+
+def _joint_name(joint: ET.Element, body: ET.Element) -> str:
+    """The name of an MJCF joint; ValueError if it has none (joints are matched by name)."""
+    name = joint.get("name")
+    if name is None:
+        raise ValueError(f"MJCF body {body.get('name')!r} has a joint without a name: it cannot be matched "
+                         "to the URDF model")
+    return name
 
 
 def pinocchio_from_mjcf(mjcf, robot: Paminsa | None = None, traj: Trajectory | None = None, samples=50,

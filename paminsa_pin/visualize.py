@@ -58,6 +58,7 @@ import numpy as np
 import pinocchio as pin
 import umsgpack
 import zmq
+from numpy.typing import NDArray
 from pinocchio.visualize import MeshcatVisualizer
 
 from ._arrays import as_batch, as_single
@@ -122,7 +123,7 @@ def _vec3(value, name: str) -> np.ndarray:
 
 def _probe_server(zmq_url: str, timeout: float) -> str:
     """Ask a meshcat server at ``zmq_url`` for its web URL; ConnectionError if none answers."""
-    ctx = zmq.Context.instance()
+    ctx: zmq.Context[zmq.Socket[bytes]] = zmq.Context.instance()
     sock = ctx.socket(zmq.REQ)
     sock.setsockopt(zmq.LINGER, 0)
     sock.setsockopt(zmq.RCVTIMEO, int(timeout * 1000))
@@ -182,8 +183,8 @@ class Viewer:
         self._closed = True  # until the server is up, for __del__
         self.server_proc = None
         self.robot = robot
-        self.animation = None
-        self.animation_times = None
+        self.animation: meshcat.animation.Animation | None = None
+        self.animation_times: NDArray[np.float64] | None = None
         self._efforts_shown = False
         if isinstance(timeout, bool) or not (isinstance(timeout, (int, float)) and timeout > 0):
             raise ValueError(f"timeout must be a number > 0 (s), got {timeout!r}")
@@ -563,9 +564,10 @@ def _sequential_commands(html: str) -> str:
     and the server lists an animation before the objects when it is stored at the root. The
     commands are decoded here: the animations are moved last and everything runs in sequence.
     """
-    blobs = _FETCH.findall(html)
-    if not blobs:
+    first = _FETCH.search(html)
+    if first is None:
         return html
+    blobs = _FETCH.findall(html)
 
     def is_animation(b64: str) -> bool:  # meshcat commands start with their "type" entry
         head = base64.b64decode(b64[:64])
@@ -580,6 +582,5 @@ def _sequential_commands(html: str) -> str:
         + "    viewer.handle_command_bytearray(new Uint8Array(await res.arrayBuffer()));\n"
         + "  }\n})();\n"
     )
-    first = _FETCH.search(html)
     head, tail = html[: first.start()], _FETCH.sub("", html[first.start():])
     return head + replay + tail

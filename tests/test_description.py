@@ -223,3 +223,13 @@ def test_build_description_is_cached_and_deterministic():
     b = build_description(PaminsaParameters(k=2.5, R_b=0.4))
     assert a == b
     assert description._expand.cache_info().hits >= 1
+
+
+@pytest.mark.parametrize("tag", ["mass", "inertia"])
+def test_link_inertials_names_the_link_of_an_incomplete_inertial(tag):
+    root = ET.fromstring(PAPER_URDF.read_text())
+    link = next(lk for lk in root.iter("link") if lk.get("name") in link_inertials(PAPER_URDF.read_text()))
+    inertial = link.find("inertial")
+    inertial.remove(inertial.find(tag))
+    with pytest.raises(ValueError, match=rf"URDF link '{link.get('name')}': <inertial> has no <{tag}> element"):
+        link_inertials(ET.tostring(root, encoding="unicode"))
