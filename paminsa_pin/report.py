@@ -108,7 +108,7 @@ def _exudyn_section(robot: Paminsa, traj, folder: Path) -> EngineSection:
          *(pct(x) for x in r["relative_error_in_windows"]))
         for r in ex["runs"]
     ]  # fmt: skip
-    blocks = [
+    blocks: list[Block] = [
         Paragraph(f"{ex['engine']} redoes the paper's own validation the ADAMS way: absolute coordinates, hard "
                   "constraints (the " f"{ex['closure_rows']} independent closure rows), an index-3 DAE solved by "
                   f"generalized-α (ρ∞ = {ex['spectral_radius']:g}, Newton tolerance {ex['newton_tolerance']:g}); "
