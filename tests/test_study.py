@@ -111,6 +111,8 @@ def test_sampling_sizes_bounds_and_seeds(method):
     assert {d["balance"] for d in a} == {"none", "joint7", "B3:0.05"}
     assert SPACE.sample(64, method=method, seed=0) == a  # reproducible by seed
     assert SPACE.sample(64, method=method, seed=1) != a
+    heavy = study.DesignSpace(ranges={"k": (2.5, 4.0)}, base=pp.PaminsaParameters.paper().replace(m_pl=3.0))
+    assert heavy.sample(8, method=method)[2:5].base.m_pl == 3.0  # a slice keeps the base
 
 
 def test_lhs_stratifies_and_sobol_balances():

@@ -29,6 +29,11 @@ class Designs(list):
         super().__init__(designs)
         self.base = base if base is not None else PaminsaParameters.paper()
 
+    def __getitem__(self, index):
+        """A design, or for a slice the Designs it holds (with the same base)."""
+        item = super().__getitem__(index)
+        return Designs(item, self.base) if isinstance(index, slice) else item
+
     def __repr__(self) -> str:
         return f"Designs({len(self)} designs, variables {sorted({k for d in self for k in d})})"
 
