@@ -347,6 +347,8 @@ def test_resume_after_kill_evaluates_only_the_missing(designs, serial, tmp_path,
     assert not out.exists()
     done = {i for p in parts.glob("part-*.parquet") for i in pd.read_parquet(p)["design_id"]}
     assert 3 <= len(done) < len(designs)
+    stale = tmp_path / ".results.parquet.0123.tmp"  # as a consolidation killed mid-write leaves it
+    stale.write_bytes(b"PAR1")
     calls: list[int] = []
     evaluate_chunk = runner.evaluate_chunk
 
@@ -358,7 +360,7 @@ def test_resume_after_kill_evaluates_only_the_missing(designs, serial, tmp_path,
     table = study.run(designs, scheduler="serial", out=out, poses=POSES, progress=False)
     assert sum(calls) == table.attrs["evaluated"] == len(designs) - len(done)
     same(table, serial)
-    assert not parts.exists()
+    assert not parts.exists() and not stale.exists()
     same(pd.read_parquet(out), serial)
     assert read_metadata(out) == POSES.metadata()
     calls.clear()

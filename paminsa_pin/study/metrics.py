@@ -35,7 +35,6 @@ METRICS: dict[str, tuple[str, str]] = {
     "singularity_free_radius": ("m", "largest singularity-free disc around (0, 0) at θ = 60°, z = −0.3 m"),
     "evaluation_s": ("s", "wall time of the evaluation"),
 }
-STATUSES = ("ok", "invalid", "failed")
 
 
 @dataclass(frozen=True)
@@ -116,7 +115,8 @@ def evaluate(design: dict, base: PaminsaParameters | None = None, *, poses: Pose
         - ``evaluation_s`` [s]: wall time of this call.
 
         An invalid or failed row has ``None`` for every metric but ``evaluation_s``. A design
-        that covers none of the poses is failed (its maxima over them do not exist).
+        that covers none of the poses is failed (its maxima over them do not exist), and so is
+        one with a non-finite metric: an ok row is finite throughout.
 
     Raises
     ------
@@ -152,7 +152,7 @@ def _metrics(params: PaminsaParameters, poses: np.ndarray) -> dict:
     tau_s = robot.static_torques(covered)
     traj = trajectory.paper_like(params)
     tau_d = robot.inverse_dynamics(traj.pose, traj.pose_dot, traj.pose_ddot)
-    return {
+    metrics = {
         "moving_mass": robot.total_mass,
         "balancing_mass_joint7": balancing_mass(unbalanced, "joint7"),
         "static_force_H0": float(robot.static_torques(NOMINAL_POSE)[3]),
@@ -165,3 +165,7 @@ def _metrics(params: PaminsaParameters, poses: np.ndarray) -> dict:
         "peak_dynamic_force": float(np.abs(tau_d[:, 3]).max()),
         "singularity_free_radius": singularity_free_radius(params, robot.max_condition, *FIG3_PLANE),
     }
+    bad = [name for name, value in metrics.items() if not np.isfinite(value)]
+    if bad:
+        raise ValueError(f"non-finite metric(s) {bad}: {[metrics[name] for name in bad]}")
+    return metrics

@@ -109,3 +109,5 @@ class ResultStore:
         _write(table, self.out, self.meta)
         if self.parts.is_dir():
             shutil.rmtree(self.parts)
+        for stale in self.out.parent.glob(f".{self.out.name}.*.tmp"):  # a consolidation killed mid-write
+            stale.unlink()
