@@ -12,6 +12,8 @@ costs less than 1e-8 of the radius).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..geometry import regular_mask
@@ -33,24 +35,20 @@ def _crossings(params, max_condition, phi, theta, z, step, tol) -> np.ndarray:
     # beyond R_b + R_pl + l_B4 + l_B8 some |P8P5| > l_B4 + l_B8: no leg-k pantograph assembles
     r_max = params.R_b + params.R_pl + params.l_B4 + params.l_B8
     lo = np.zeros(len(phi))  # last radius known inside
-    hi = np.full(len(phi), np.nan)  # first radius known outside
-    start = 0
-    while np.isnan(hi).any():
-        active = np.flatnonzero(np.isnan(hi))
+    hi = np.full(len(phi), np.inf)  # first radius known outside
+    for start in range(0, math.ceil(r_max / step) + 1, _BLOCK):
+        active = np.flatnonzero(np.isinf(hi))
+        if active.size == 0:
+            break
         radii = step * np.arange(start + 1, start + _BLOCK + 1)
         xy = (u[active, None, :] * radii[None, :, None]).reshape(-1, 2)
-        ok = _inside(params, max_condition, xy, theta, z).reshape(len(active), len(radii))
-        out = ~ok
-        first = np.argmax(out, axis=1)
-        exits = out.any(axis=1)
+        out = ~_inside(params, max_condition, xy, theta, z).reshape(len(active), len(radii))
+        first, exits = np.argmax(out, axis=1), out.any(axis=1)
         hi[active[exits]] = radii[first[exits]]
-        lo[active[exits]] = np.where(first[exits] > 0, radii[np.maximum(first[exits] - 1, 0)], lo[active[exits]])
+        lo[active[exits & (first > 0)]] = radii[first[exits & (first > 0)] - 1]
         lo[active[~exits]] = radii[-1]
-        start += _BLOCK
-        if radii[-1] > r_max + step:  # unreachable by the bound above; a guard against a bad predicate
-            raise RuntimeError(f"no pose outside within {radii[-1]:.3g} m of (0, 0): the bound {r_max:.3g} m failed")
-    while (hi - lo).max() > tol:
-        mid = 0.5 * (lo + hi)
+    while np.where(np.isfinite(hi), hi - lo, 0.0).max() > tol:  # (every ray exits before r_max)
+        mid = np.where(np.isfinite(hi), 0.5 * (lo + hi), lo)
         ok = _inside(params, max_condition, u * mid[:, None], theta, z)
         lo = np.where(ok, mid, lo)
         hi = np.where(ok, hi, mid)
