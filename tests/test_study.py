@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import psutil
 import pytest
 from distributed.diagnostics.plugin import SchedulerPlugin
 
@@ -79,18 +80,21 @@ def serial(designs) -> pd.DataFrame:
 
 @pytest.fixture(scope="module")
 def client():
-    """A LocalCluster of 2 single-threaded worker processes on 127.0.0.1 and its client."""
-    from dask.distributed import Client, LocalCluster
+    """The embedded cluster run() starts (2 single-threaded worker processes) and its client.
 
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                      dashboard_address=None) as cluster, Client(cluster) as c:
+    Everything it listens on is on 127.0.0.1.
+    """
+    with runner.client_for(None, 2) as c:
+        c.wait_for_workers(2, timeout=60)
+        processes = [psutil.Process(), *psutil.Process().children(recursive=True)]
+        listening = {conn.laddr.ip for p in processes for conn in p.net_connections(kind="inet")
+                     if conn.status == psutil.CONN_LISTEN}
+        assert listening == {"127.0.0.1"}
         yield c
 
 
 def _children() -> set[int]:
     """Child processes of this one, but multiprocessing's resource tracker (it lives as long as we do)."""
-    import psutil
-
     return {p.pid for p in psutil.Process().children(recursive=True)
             if "resource_tracker" not in " ".join(p.cmdline())}
 
@@ -312,13 +316,10 @@ def _killing_chunk(chunk, *args):
 
 def test_design_that_kills_its_worker_gets_a_failed_row(designs, serial, monkeypatch):
     import dask
-    from dask.distributed import Client, LocalCluster
 
     monkeypatch.setattr(runner, "evaluate_chunk", _killing_chunk)  # pickled by reference: workers import it
     work = [designs[0], {"k": KILLER_K, "balance": "none"}, designs[1], designs[2]]
-    with dask.config.set({"distributed.scheduler.allowed-failures": 0}), \
-            LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                         dashboard_address=None) as cluster, Client(cluster) as c:
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}), runner.client_for(None, 2) as c:
         # one task in flight: the worker that dies holds the killing chunk only
         table = study.run(work, scheduler=c, poses=POSES, progress=False, chunk_size=2, max_in_flight=1)
     killed = table.iloc[1]
@@ -375,7 +376,8 @@ def test_cli_on_a_dask_scheduler_and_two_workers(study_file, serial, tmp_path):
 
     sched_file = tmp_path / "scheduler.json"
     started = [subprocess.Popen([str(BIN / "dask"), "scheduler", "--host", "127.0.0.1", "--port", "0",
-                                 "--no-dashboard", "--scheduler-file", str(sched_file)], env=ENV,
+                                 "--no-dashboard", "--dashboard-address", "127.0.0.1:0", "--scheduler-file",
+                                 str(sched_file)], env=ENV,
                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
     try:
         deadline = time.monotonic() + 60
@@ -384,11 +386,14 @@ def test_cli_on_a_dask_scheduler_and_two_workers(study_file, serial, tmp_path):
         address = json.loads(sched_file.read_text())["address"]
         assert address.startswith("tcp://127.0.0.1:")
         worker = [str(BIN / "dask"), "worker", address, "--nthreads", "1", "--no-nanny", "--host", "127.0.0.1",
-                  "--no-dashboard"]
+                  "--no-dashboard", "--dashboard-address", "127.0.0.1:0"]
         started += [subprocess.Popen(worker, env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
                     for _ in range(2)]
         with Client(address) as c:
             c.wait_for_workers(2, timeout=60)
+        listening = {conn.laddr.ip for proc in started for conn in psutil.Process(proc.pid).net_connections("inet")
+                     if conn.status == psutil.CONN_LISTEN}
+        assert listening == {"127.0.0.1"}
         out = tmp_path / "results.parquet"
         p = subprocess.run([str(BIN / "paminsa"), "study", str(study_file), "--out", str(out), "--scheduler",
                             address, "--no-progress"], env=ENV, capture_output=True, text=True, timeout=300,

@@ -183,8 +183,10 @@ def client_for(scheduler, workers: int | None = None):
         yield scheduler
     elif scheduler is None:
         n = workers or os.cpu_count() or 1
+        # no dashboard; the scheduler's HTTP routes (health, metrics) on a free port of 127.0.0.1
         with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                          dashboard_address=None) as cluster, Client(cluster) as client:
+                          dashboard_address=None, scheduler_kwargs={"dashboard_address": "127.0.0.1:0"}
+                          ) as cluster, Client(cluster) as client:
             yield client
     else:
         with Client(scheduler) as client:
