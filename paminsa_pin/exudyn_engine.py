@@ -41,6 +41,7 @@ import numpy as np
 import pinocchio as pin
 
 from . import closures as _closures
+from ._optional import require
 from .dynamics import inverse_dynamics as _pinocchio_inverse_dynamics
 from .exceptions import ConvergenceError
 from .geometry import actuation_rates, wrap
@@ -75,15 +76,7 @@ JERK_WINDOW = 5e-3
 
 
 def _exudyn():
-    try:
-        import exudyn
-        import exudyn.itemInterface
-        import exudyn.rigidBodyUtilities
-    except ImportError as exc:  # pragma: no cover - depends on the environment
-        raise ImportError(
-            "EXUDYN is needed for paminsa_pin.exudyn_engine: pip install paminsa-pin[exudyn]"
-        ) from exc
-    return exudyn
+    return require("exudyn", "exudyn", "paminsa_pin.exudyn_engine", "itemInterface", "rigidBodyUtilities")
 
 
 # ---------------------------------------------------------------------------- settings

@@ -35,6 +35,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
+from ._optional import require
 from .closures import split_efforts
 from .dynamics import inverse_dynamics, mass_matrix, reduced_mass_matrix
 from .export import DEFAULT_SOLIMP, DEFAULT_TIMESTEP, build_mjcf, solver_parameters
@@ -52,25 +53,19 @@ __all__ = [
     "ValidationResults",
     "compare_inverse_dynamics",
     "comparison_figure",
+    "exudyn_inverse_dynamics",
+    "exudyn_replay",
     "load_mujoco",
     "mujoco_inverse_dynamics",
     "mujoco_replay",
     "pinocchio_from_mjcf",
     "run_validation",
     "subsample",
-    "exudyn_inverse_dynamics",
-    "exudyn_replay",
 ]
 
 
 def _mujoco():
-    try:
-        import mujoco
-    except ImportError as exc:  # pragma: no cover - depends on the environment
-        raise ImportError(
-            "MuJoCo is needed for paminsa_pin.validate: pip install paminsa-pin[mujoco]"
-        ) from exc
-    return mujoco
+    return require("mujoco", "mujoco", "paminsa_pin.validate")
 
 
 # ---------------------------------------------------------------------------- the MuJoCo machine

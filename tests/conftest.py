@@ -11,6 +11,7 @@
 from __future__ import annotations
 
 import os
+import shutil
 
 import numpy as np
 import pytest
@@ -86,6 +87,17 @@ def qa_error(a, b) -> np.ndarray:
     d = np.asarray(a, dtype=float) - np.asarray(b, dtype=float)
     d[..., :3] = geometry.wrap(d[..., :3])
     return np.abs(d)
+
+
+@pytest.fixture(scope="session")
+def chromium() -> str:
+    """Debian's Chromium for the real-browser tests (skipped, saying why, where it is missing)."""
+    path = shutil.which("chromium") or shutil.which("chromium-browser")
+    if path is None:
+        reason = "Chromium not installed: apt-get install chromium"
+        print(reason)
+        pytest.skip(reason)
+    return path
 
 
 @pytest.fixture(scope="session")

@@ -8,7 +8,6 @@ from __future__ import annotations
 import json
 import os
 import re
-import shutil
 import subprocess
 import sys
 
@@ -31,16 +30,6 @@ def report(tmp_path_factory):
                           capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr
     return out, json.loads((out / "report.json").read_text())
-
-
-@pytest.fixture(scope="module")
-def chromium() -> str:
-    path = shutil.which("chromium") or shutil.which("chromium-browser")
-    if path is None:
-        reason = "Chromium not installed: apt-get install chromium"
-        print(reason)
-        pytest.skip(reason)
-    return path
 
 
 def _has(module: str) -> bool:

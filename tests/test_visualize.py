@@ -5,7 +5,6 @@ Debian package ``chromium``)."""
 from __future__ import annotations
 
 import os
-import shutil
 import socket
 import subprocess
 import time
@@ -41,16 +40,6 @@ def _free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
-
-
-@pytest.fixture(scope="module")
-def chromium() -> str:
-    path = shutil.which("chromium") or shutil.which("chromium-browser")
-    if path is None:
-        reason = "Chromium not installed: apt-get install chromium"
-        print(reason)
-        pytest.skip(reason)
-    return path
 
 
 def render(chromium: str, html, png, tmp_path) -> np.ndarray:
