@@ -20,18 +20,26 @@ from __future__ import annotations
 import argparse
 import contextlib
 import json
-import math
-import os
 import re
 import sys
 import traceback
-from pathlib import Path
 
 import numpy as np
 
 from . import trajectory
 from ._version import __version__
 from .balancing import balance
+from .cli_types import (
+    UsageError,
+    finite,
+    grid_points,
+    input_file,
+    nonnegative,
+    output_file,
+    output_folder,
+    parse_pose,
+    positive,
+)
 from .description import build_description
 from .exceptions import PaminsaError, WorkingModeError
 from .export import to_mjcf
@@ -42,130 +50,12 @@ from .robot import Paminsa
 from .statics import Payload
 from .study.cli import add_parser as add_study
 
-_UNITS = {
-    "length": {"": 1.0, "m": 1.0, "cm": 1e-2, "mm": 1e-3},
-    "angle": {"": 1.0, "rad": 1.0, "deg": np.pi / 180, "°": np.pi / 180},
-}
-_QUANTITY = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*([a-z°]*)\s*$")
 #: units of a pose (x, y, θ, z), of the actuated joints (θ1, θ2, θ3, Z) and of the efforts (M1..M4)
 POSE_UNITS = ["m", "m", "rad", "m"]
 Q_A_UNITS = ["rad", "rad", "rad", "m"]
 EFFORT_UNITS = ["N·m", "N·m", "N·m", "N"]
 #: exit status of an interrupted command (128 + SIGINT)
 INTERRUPTED = 130
-
-
-class UsageError(Exception):
-    """A command-line usage error (exit status 2)."""
-
-
-def parse_quantity(text: str, kind: str) -> float:
-    """A number with an optional unit: lengths m/cm/mm, angles rad/deg/°; returns SI (m, rad).
-
-    A bare angle (no unit) is read in radians and refused above 2π in magnitude (``60`` is
-    almost surely meant as ``60deg``); ``60rad`` is accepted as written.
-    """
-    match = _QUANTITY.match(text)
-    if not match or match.group(2) not in _UNITS[kind]:
-        units = ", ".join(u for u in _UNITS[kind] if u)
-        article = "an" if kind[0] in "aeiou" else "a"
-        raise UsageError(f"cannot read {text.strip()!r} as {article} {kind} "
-                         f"(a number, optionally with {units})")
-    number, unit = match.group(1), match.group(2)
-    value = float(number) * _UNITS[kind][unit]
-    if not math.isfinite(value):
-        raise UsageError(f"{text.strip()!r} is not a finite {kind}")
-    if kind == "angle" and not unit and abs(value) > 2 * np.pi:
-        raise UsageError(f"bare angle {number} would be {number} rad, more than 2π: write {number}deg for "
-                         f"degrees, or {number}rad if radians are meant")
-    return value
-
-
-def parse_pose(values: list[str]) -> np.ndarray:
-    """``x y theta z`` (m, m, rad, m; units accepted where written: 60deg, -300mm)."""
-    if len(values) != 4:
-        raise UsageError(f"a pose is 4 values 'x y theta z', got {len(values)}")
-    kinds = ("length", "length", "angle", "length")
-    return np.array([parse_quantity(v, k) for v, k in zip(values, kinds)])
-
-
-# ---------------------------------------------------------------------------------- argument types
-# (for every subcommand, the coming ones included: each checks its value while the arguments are
-# parsed, so that a bad one is a usage error before any work)
-def _number_type(unit: str, test, condition: str):
-    def check(text: str) -> float:
-        try:
-            value = float(text)
-        except ValueError:
-            value = math.nan
-        if not (math.isfinite(value) and test(value)):
-            raise argparse.ArgumentTypeError(f"must be a {condition} ({unit}), got {text.strip()!r}")
-        return value
-    return check
-
-
-def positive(unit: str):
-    """Argument type: a finite number > 0 in ``unit`` (named in the message)."""
-    return _number_type(unit, lambda v: v > 0, "number > 0")
-
-
-def nonnegative(unit: str):
-    """Argument type: a finite number ≥ 0 in ``unit``."""
-    return _number_type(unit, lambda v: v >= 0, "number ≥ 0")
-
-
-def finite(unit: str):
-    """Argument type: a finite number in ``unit``."""
-    return _number_type(unit, lambda v: True, "finite number")
-
-
-def grid_points(text: str) -> int:
-    """Argument type: an integer ≥ 2 (grid points per axis)."""
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value < 2:
-        raise argparse.ArgumentTypeError(f"must be an integer ≥ 2 (grid points per axis), "
-                                         f"got {text.strip()!r}")
-    return value
-
-
-def input_file(text: str) -> Path:
-    """Argument type: a file that exists and can be read (opened here, before any work)."""
-    path = Path(text)
-    try:
-        with path.open("rb"):
-            pass
-    except OSError as exc:
-        raise argparse.ArgumentTypeError(f"cannot read {text}: {exc.strerror}") from None
-    return path
-
-
-def _writable_parent(path: Path, text: str) -> None:
-    parent = path.parent
-    if not parent.is_dir():
-        raise argparse.ArgumentTypeError(f"cannot write {text}: folder {str(parent)!r} does not exist")
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise argparse.ArgumentTypeError(f"cannot write {text}: folder {str(parent)!r} is not writable")
-
-
-def output_file(text: str) -> Path:
-    """Argument type: a file to write; its folder exists and is writable, it is not a folder."""
-    path = Path(text)
-    _writable_parent(path, text)
-    if path.is_dir():
-        raise argparse.ArgumentTypeError(f"cannot write {text}: it is a folder")
-    return path
-
-
-def output_folder(text: str) -> Path:
-    """Argument type: a folder to write into; its parent exists and is writable, it is no file."""
-    path = Path(text)
-    _writable_parent(path, text)
-    if path.exists() and not path.is_dir():
-        raise argparse.ArgumentTypeError(f"cannot write into {text}: it is a file, not a folder")
-    return path
 
 
 def _zmq_url(text: str) -> str:

@@ -26,7 +26,8 @@ import pytest
 
 import paminsa_pin as pp
 from paminsa_pin import _version, cli
-from paminsa_pin.cli import EFFORT_UNITS, POSE_UNITS, Q_A_UNITS, main, parse_pose, parse_quantity
+from paminsa_pin.cli import EFFORT_UNITS, POSE_UNITS, Q_A_UNITS, main
+from paminsa_pin.cli_types import UsageError, parse_pose, parse_quantity
 from paminsa_pin.paper import PaperModel
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -241,7 +242,7 @@ def test_angle_rule_bounds():
     assert parse_quantity("60rad", "angle") == 60.0  # an explicit unit is taken as written
     assert parse_quantity("400deg", "angle") == pytest.approx(400 * np.pi / 180)
     for text in ("6.29", "-6.29", "60", "1e3"):
-        with pytest.raises(cli.UsageError, match=r"more than 2π"):
+        with pytest.raises(UsageError, match=r"more than 2π"):
             parse_quantity(text, "angle")
     assert parse_quantity("60", "length") == 60.0  # the rule is for angles only
 

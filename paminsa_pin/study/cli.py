@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from ..cli_types import input_file, output_file
+
 
 def workers_count(text: str) -> int:
     """Argument type: an integer ≥ 1 (worker processes)."""
@@ -26,8 +28,6 @@ def scheduler_name(text: str) -> str:
 
 def add_parser(subparsers) -> None:
     """``add_study(subparsers)`` of ``paminsa``'s SUBCOMMANDS: the ``study`` subcommand."""
-    from ..cli import input_file, output_file  # here: paminsa_pin.cli imports this module first
-
     p = subparsers.add_parser("study", help="a design study (STUDY.toml) on Dask: Parquet table + summary")
     p.add_argument("study", metavar="STUDY.toml", type=input_file,
                    help="the study: base, [ranges], [choices], [sampling], [poses]")
