@@ -1,6 +1,8 @@
 """Closed-form geometry of the PAMINSA (specification §1, §3, §4), vectorized over batches.
 
-Pure numpy, no Pinocchio: the paper's analytic model builds on this module too. Poses are
+No Pinocchio: the paper's analytic model builds on this module too. The closed forms of the
+legs and their rates are the compiled kernel's (:mod:`paminsa_pin._kernel`, one loop over the
+samples for batches and single poses alike); this module checks its outputs and words the errors. Poses are
 ``p = (x, y, θ, z)`` (m, m, rad, m) of the platform centre in the world frame (z up, z = 0 at
 the guides of joints 8); actuated coordinates ``q_a = (θ1, θ2, θ3, Z)`` (rad, rad, rad, m).
 In a leg plane, ``(r, h)`` are the radial coordinate along ``u_k`` from the actuator axis and
@@ -13,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import _kernel
 from ._arrays import as_batch, like_input
 from .exceptions import SingularityError, WorkspaceError
 from .parameters import PaminsaParameters
@@ -57,32 +60,41 @@ class LegGeometry:
     Z: np.ndarray  # (N,) height of the M4 carriage, m
 
 
+_RHO_MARGIN = 1e-9  # relative: keeps t = sqrt(l_B8² − a²) away from the flat (singular) pantograph
+
+
+_PAR_CACHE: dict[int, tuple[PaminsaParameters, np.ndarray]] = {}
+
+
+def kernel_parameters(params: PaminsaParameters) -> np.ndarray:
+    """The parameter vector of :mod:`paminsa_pin._kernel` for ``params`` (built once per set)."""
+    hit = _PAR_CACHE.get(id(params))
+    if hit is not None and hit[0] is params:
+        return hit[1]
+    lo, hi = params.rho_range
+    par = _kernel.parameter_vector(params.R_pl, params.l_B5, params.l_B8, params.l_B4, params.k, params.l_B2,
+                                   lo * (1 + _RHO_MARGIN), hi * (1 - _RHO_MARGIN), MIN_AXIS_DISTANCE,
+                                   axis_points(params), GAMMA, BETA_OFF)
+    if len(_PAR_CACHE) >= 64:
+        _PAR_CACHE.clear()
+    _PAR_CACHE[id(params)] = (params, par)
+    return par
+
+
 def platform_points(params: PaminsaParameters, poses: np.ndarray) -> np.ndarray:
     """Points P5_k above the platform attachments, (N, 3, 3) m (specification §1)."""
-    x, y, th, z = poses.T
-    ang = th[:, None] + GAMMA[None, :]
-    p5 = np.empty((poses.shape[0], 3, 3))
-    p5[..., 0] = x[:, None] + params.R_pl * np.cos(ang)
-    p5[..., 1] = y[:, None] + params.R_pl * np.sin(ang)
-    p5[..., 2] = (z + params.l_B5)[:, None]
-    return p5
+    return _kernel.platform_points(kernel_parameters(params), np.ascontiguousarray(poses, dtype=float))
 
 
 def point9(params: PaminsaParameters, X1, X4, z5):
     """Point 9 in the leg plane (lower intersection of the two circles, specification §3).
 
-    Returns ``(r9, h9, rho)``; ``rho = |P8P5|`` must lie in ``params.rho_range``.
+    ``X1``, ``X4``, ``z5`` (m) broadcast together. Returns ``(r9, h9, rho)`` (m);
+    ``rho = |P8P5|`` must lie in ``params.rho_range``.
     """
-    dr, dh = X1 - X4, z5
-    rho = np.hypot(dr, dh)
-    a = (params.l_B8**2 - params.l_B4**2 + rho**2) / (2 * rho)
-    t = np.sqrt(np.maximum(params.l_B8**2 - a**2, 0.0))
-    r9 = X4 + (a * dr + t * dh) / rho
-    h9 = (a * dh - t * dr) / rho
-    return r9, h9, rho
-
-
-_RHO_MARGIN = 1e-9  # relative: keeps t = sqrt(l_B8² − a²) away from the flat (singular) pantograph
+    X1, X4, z5 = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (X1, X4, z5)))
+    flat = (np.ascontiguousarray(x).ravel() for x in (X1, X4, z5))
+    return tuple(x.reshape(X1.shape) for x in _kernel.point9(params.l_B8, params.l_B4, *flat))
 
 
 def assembles(params: PaminsaParameters, rho: np.ndarray) -> np.ndarray:
@@ -107,34 +119,55 @@ def _check_workspace(params: PaminsaParameters, rho: np.ndarray, single: bool) -
         )
 
 
-def leg_geometry(params: PaminsaParameters, poses: np.ndarray, *, single: bool = False) -> LegGeometry:
-    """In-plane geometry of every leg (specification §4) for poses of shape (N, 4).
+def check_legs(params: PaminsaParameters, legs: np.ndarray, status: int, single: bool = False) -> None:
+    """Raise for the kernel's flagged poses: :class:`SingularityError` where a point P5 is on its
+    actuator axis, else :class:`WorkspaceError` where a pantograph cannot assemble.
 
-    Raises :class:`WorkspaceError` where a pantograph cannot assemble and
-    :class:`SingularityError` where a point P5 is on its actuator axis.
+    ``legs`` (N, 3, NF) and ``status`` are :func:`paminsa_pin._kernel.closed_forms` outputs;
+    ``single`` words the errors for one pose (no sample index).
     """
-    e = axis_points(params)
-    p5 = platform_points(params, poses)
-    d = p5[..., :2] - e[None]
-    X1 = np.hypot(d[..., 0], d[..., 1])
-    if (X1 < MIN_AXIS_DISTANCE).any():
-        i, leg = np.argwhere(X1 < MIN_AXIS_DISTANCE)[0]
+    if status & _kernel.ON_AXIS:
+        X1 = legs[..., _kernel.X1]
+        i, leg = np.argwhere(~(X1 >= MIN_AXIS_DISTANCE))[0]
         where = "" if single else f" (sample {i})"
         raise SingularityError(
             f"singular pose{where}: P5 of leg {leg + 1} is {X1[i, leg]:.3g} m from the actuator "
             f"axis, θ{leg + 1} is undefined (condition number inf)",
             index=int(i),
         )
-    beta = np.arctan2(d[..., 1], d[..., 0])
-    theta = wrap(beta - BETA_OFF[None, :])
-    X4 = -X1 / (params.k - 1)
-    z5 = p5[..., 2]
-    r9, h9, rho = point9(params, X1, X4, z5)
-    _check_workspace(params, rho, single)
-    phi = np.arctan2(h9, r9 - X4)
-    psi = np.arctan2(z5 - h9, X1 - r9)
-    Z = (poses[:, 3] + params.l_B5) / params.k + params.l_B2
-    return LegGeometry(beta, theta, X1, X4, z5, r9, h9, phi, psi, Z)
+    if status & _kernel.UNASSEMBLED:
+        _check_workspace(params, legs[..., _kernel.RHO], single)
+
+
+def closed_forms(params: PaminsaParameters, poses: np.ndarray, pose_dot=None, pose_ddot=None, *,
+                 single: bool = False, max_condition: float = np.inf):
+    """The kernel's closed forms of checked poses (N, 4) and rates (N, 4), errors raised.
+
+    Returns ``(status, legs, Z, grad, acc)`` of :func:`paminsa_pin._kernel.closed_forms`; with
+    rates (both given) grad and acc are filled and ``status`` may carry the ILL_CONDITIONED bit
+    (cond ≤ ``max_condition`` is certain where it does not).
+    """
+    rates = pose_dot is not None
+    zeros = poses if not rates else None
+    out = _kernel.closed_forms(kernel_parameters(params), poses, pose_dot if rates else zeros,
+                               pose_ddot if rates else zeros, rates, max_condition)
+    check_legs(params, out[1], out[0], single)
+    return out
+
+
+def _leg_geometry(legs: np.ndarray, Z: np.ndarray) -> LegGeometry:
+    f = _kernel
+    return LegGeometry(*(legs[..., i] for i in (f.BETA, f.THETA, f.X1, f.X4, f.Z5, f.R9, f.H9, f.PHI, f.PSI)), Z)
+
+
+def leg_geometry(params: PaminsaParameters, poses: np.ndarray, *, single: bool = False) -> LegGeometry:
+    """In-plane geometry of every leg (specification §4) for poses of shape (N, 4).
+
+    Raises :class:`WorkspaceError` where a pantograph cannot assemble and
+    :class:`SingularityError` where a point P5 is on its actuator axis.
+    """
+    _, legs, Z, _, _ = closed_forms(params, poses, single=single)
+    return _leg_geometry(legs, Z)
 
 
 def inverse_geometry(params: PaminsaParameters, pose) -> np.ndarray:
@@ -151,8 +184,8 @@ def inverse_geometry(params: PaminsaParameters, pose) -> np.ndarray:
         Actuated coordinates (rad, rad, rad, m).
     """
     poses, single = as_batch(pose, "pose")
-    g = leg_geometry(params, poses, single=single)
-    return like_input(np.column_stack([g.theta, g.Z]), single)
+    _, legs, Z, _, _ = closed_forms(params, poses, single=single)
+    return like_input(np.column_stack([legs[..., _kernel.THETA], Z]), single)
 
 
 def actuation_jacobian(params: PaminsaParameters, poses: np.ndarray) -> np.ndarray:
@@ -161,19 +194,10 @@ def actuation_jacobian(params: PaminsaParameters, poses: np.ndarray) -> np.ndarr
     Rows (θ1, θ2, θ3, Z), columns (x, y, θ, z); units rad/m, rad/rad, m/m. Valid away from
     X1 = 0; its horizontal 3×3 block is singular at the type-II singularity.
     """
-    e = axis_points(params)
-    p5 = platform_points(params, poses)
-    d = p5[..., :2] - e[None]
-    X1sq = d[..., 0] ** 2 + d[..., 1] ** 2
-    ang = poses[:, 2][:, None] + GAMMA[None, :]
-    dp5_dth = params.R_pl * np.stack([-np.sin(ang), np.cos(ang)], axis=-1)  # (N, 3, 2)
-    nperp = np.stack([-d[..., 1], d[..., 0]], axis=-1) / X1sq[..., None]  # ∇_xy atan2
-    J = np.zeros((poses.shape[0], 4, 4))
-    J[:, :3, 0] = nperp[..., 0]
-    J[:, :3, 1] = nperp[..., 1]
-    J[:, :3, 2] = np.einsum("nki,nki->nk", nperp, dp5_dth)
-    J[:, 3, 3] = 1.0 / params.k
-    return J
+    poses = np.ascontiguousarray(poses, dtype=float)
+    zeros = np.zeros_like(poses)
+    grad = _kernel.closed_forms(kernel_parameters(params), poses, zeros, zeros, True, np.inf)[3]
+    return grad[:, _kernel.ACTUATED_SOURCES]
 
 
 def direct_geometry(params: PaminsaParameters, q_a) -> np.ndarray:
@@ -244,40 +268,6 @@ def valid_modes(params: PaminsaParameters, q_a: np.ndarray, modes: np.ndarray) -
     return ok
 
 
-def p5_rates(params: PaminsaParameters, poses: np.ndarray, pose_dot: np.ndarray, pose_ddot: np.ndarray):
-    """d_k = P5_k,xy − e_k and its time derivatives, each (N, 3, 2) m, m/s, m/s² (specification §1)."""
-    d = platform_points(params, poses)[..., :2] - axis_points(params)[None]
-    ang = poses[:, 2][:, None] + GAMMA[None, :]
-    c, s = np.cos(ang), np.sin(ang)
-    thd, thdd = pose_dot[:, 2][:, None], pose_ddot[:, 2][:, None]
-    R = params.R_pl
-    dd = np.stack([pose_dot[:, 0][:, None] - R * s * thd, pose_dot[:, 1][:, None] + R * c * thd], -1)
-    ddd = np.stack(
-        [
-            pose_ddot[:, 0][:, None] - R * s * thdd - R * c * thd**2,
-            pose_ddot[:, 1][:, None] + R * c * thdd - R * s * thd**2,
-        ],
-        -1,
-    )
-    return d, dd, ddd
-
-
-def polar_rates(d: np.ndarray, dd: np.ndarray, ddd: np.ndarray):
-    """Rates of the polar coordinates (|d|, atan2 d) of planar vectors d (…, 2) from ḋ, d̈.
-
-    Returns ``(r_dot, r_ddot, angle_dot, angle_ddot)`` (m/s, m/s², rad/s, rad/s²).
-    """
-    r2 = d[..., 0] ** 2 + d[..., 1] ** 2
-    r = np.sqrt(r2)
-    dot = d[..., 0] * dd[..., 0] + d[..., 1] * dd[..., 1]
-    cross = d[..., 0] * dd[..., 1] - d[..., 1] * dd[..., 0]
-    r_dot = dot / r
-    r_ddot = (dd[..., 0] ** 2 + dd[..., 1] ** 2 + d[..., 0] * ddd[..., 0] + d[..., 1] * ddd[..., 1]) / r - dot**2 / r**3
-    angle_dot = cross / r2
-    angle_ddot = (d[..., 0] * ddd[..., 1] - d[..., 1] * ddd[..., 0]) / r2 - 2 * dot * cross / r2**2
-    return r_dot, r_ddot, angle_dot, angle_ddot
-
-
 def actuation_rates(
     params: PaminsaParameters, poses: np.ndarray, pose_dot: np.ndarray, pose_ddot: np.ndarray, *, single: bool = False
 ):
@@ -285,14 +275,13 @@ def actuation_rates(
 
     Returns ``(q_a, q_a_dot, q_a_ddot)`` = (θ_k, Z), their first and second time derivatives
     (rad, rad/s, rad/s²; m, m/s, m/s²): q̇_a = J_a ṗ and q̈_a = J_a p̈ + J̇_a ṗ, written out
-    from θ_k = atan2(d_y, d_x) − β_off,k with d = P5_k,xy − e_k.
+    from θ_k = atan2(d_y, d_x) − β_off,k with d = P5_k,xy − e_k (the polar rates of d).
     """
-    g = leg_geometry(params, poses, single=single)
-    _, _, theta_dot, theta_ddot = polar_rates(*p5_rates(params, poses, pose_dot, pose_ddot))
+    _, legs, Z, _, _ = closed_forms(params, poses, pose_dot, pose_ddot, single=single)
     k = params.k
-    q_a = np.column_stack([g.theta, g.Z])
-    q_a_dot = np.column_stack([theta_dot, pose_dot[:, 3] / k])
-    q_a_ddot = np.column_stack([theta_ddot, pose_ddot[:, 3] / k])
+    q_a = np.column_stack([legs[..., _kernel.THETA], Z])
+    q_a_dot = np.column_stack([legs[..., _kernel.BETA_DOT], pose_dot[:, 3] / k])
+    q_a_ddot = np.column_stack([legs[..., _kernel.BETA_DDOT], pose_ddot[:, 3] / k])
     return q_a, q_a_dot, q_a_ddot
 
 
@@ -304,13 +293,9 @@ def regular_mask(params: PaminsaParameters, poses: np.ndarray, max_condition: fl
     actuator axis, and cond(∂(θ1,θ2,θ3)/∂(x,y,θ)) ≤ ``max_condition``. ``J_a`` is the poses'
     :func:`actuation_jacobian` if already computed.
     """
-    e = axis_points(params)
-    p5 = platform_points(params, poses)
-    d = p5[..., :2] - e[None]
-    X1 = np.hypot(d[..., 0], d[..., 1])
-    X4 = -X1 / (params.k - 1)
-    rho = np.hypot(X1 - X4, p5[..., 2])
-    ok = ((X1 >= MIN_AXIS_DISTANCE) & assembles(params, rho)).all(axis=1)
+    poses = np.ascontiguousarray(poses, dtype=float)
+    legs = _kernel.closed_forms(kernel_parameters(params), poses, poses, poses, False, np.inf)[1]
+    ok = ((legs[..., _kernel.X1] >= MIN_AXIS_DISTANCE) & assembles(params, legs[..., _kernel.RHO])).all(axis=1)
     return ok & (actuation_condition(params, poses, J_a) <= max_condition)
 
 

@@ -50,7 +50,7 @@ def closed_form_states(robot: Paminsa, poses, pose_dot, pose_ddot, single=False)
     """
     g = leg_geometry(robot.params, poses, single=single)  # raises first for unassemblable poses
     q = tree_configurations(robot, poses, single, g)
-    rates = loop_rates(robot, poses, pose_dot, pose_ddot, g=g)
+    rates = loop_rates(robot, poses, pose_dot, pose_ddot)
     check_regular(robot, poses, single, rates.J_a)
     return q, rates
 

@@ -23,13 +23,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .geometry import GAMMA, LegGeometry, leg_geometry, p5_rates, polar_rates
+from . import _kernel
+from .geometry import closed_forms
 
 #: the closed-form sources every tree joint is a linear combination of, per leg then shared
 SOURCES = tuple(f"{name}{k}" for k in range(3) for name in ("beta", "X4", "phi", "psi")) + ("theta", "Z")
 #: the sources that are the actuated coordinates (θ1, θ2, θ3, Z), up to constants
 _ACTUATED = [SOURCES.index(name) for name in ("beta0", "beta1", "beta2", "Z")]
-_DZ = np.array([0.0, 0.0, 0.0, 1.0])  # ∂z/∂p
+assert tuple(_ACTUATED) == _kernel.ACTUATED_SOURCES and len(SOURCES) == _kernel.NSOURCES
 
 #: per leg, each tree joint's value as a combination of the leg's sources
 _LEG_JOINTS = {"joint10": {"beta": 1}, "joint2": {"beta": 1}, "joint8p": {"X4": 1}, "joint8_B8": {"phi": 1},
@@ -98,47 +99,14 @@ class LoopRates:
 
 
 def loop_rates(robot, poses: np.ndarray, pose_dot: np.ndarray, pose_ddot: np.ndarray, *,
-               single: bool = False, g: LegGeometry | None = None) -> LoopRates:
+               single: bool = False) -> LoopRates:
     """Closed-form rates of the tree for checked poses (N, 4) and their rates (N, 4) (see module).
 
-    ``g`` is the poses' :func:`~paminsa_pin.geometry.leg_geometry` if already computed (it
-    raises for poses outside the workspace, ``single`` wording the error for one pose).
+    The formulas are the compiled kernel's (:mod:`paminsa_pin._kernel`); raises like
+    :func:`~paminsa_pin.geometry.leg_geometry` for poses outside the workspace, ``single``
+    wording the error for one pose.
     """
-    p = robot.params
-    n = poses.shape[0]
-    g = leg_geometry(p, poses, single=single) if g is None else g
-    d, dd, ddd = p5_rates(p, poses, pose_dot, pose_ddot)
-    _, X1_ddot, _, beta_ddot = polar_rates(d, dd, ddd)
-    # ∂d/∂p: d = (x, y) + R_pl (cos, sin)(θ + γ_k) − e_k
-    ang = poses[:, 2][:, None] + GAMMA[None, :]
-    D = np.zeros((n, 3, 2, 4))
-    D[..., 0, 0] = D[..., 1, 1] = 1.0
-    D[..., 0, 2], D[..., 1, 2] = -p.R_pl * np.sin(ang), p.R_pl * np.cos(ang)
-    r2 = (d**2).sum(-1)[..., None]
-    grad_X1 = (d[..., 0, None] * D[..., 0, :] + d[..., 1, None] * D[..., 1, :]) / np.sqrt(r2)
-    grad_beta = (d[..., 0, None] * D[..., 1, :] - d[..., 1, None] * D[..., 0, :]) / r2
-    cu = p.k / (p.k - 1)  # u = X1 − X4 = cu X1; ∂w/∂p = ∂z5/∂p = _DZ
-    # the pantograph's arms: G⁻¹ = [[l4 cψ, l4 sψ], [−l8 cφ, −l8 sφ]] / (l8 l4 sin(ψ − φ))
-    cphi, sphi, cpsi, spsi = np.cos(g.phi), np.sin(g.phi), np.cos(g.psi), np.sin(g.psi)
-    l8, l4 = p.l_B8, p.l_B4
-    sd = np.sin(g.psi - g.phi)
-    grad_phi = (cpsi[..., None] * cu * grad_X1 + spsi[..., None] * _DZ) / (l8 * sd)[..., None]
-    grad_psi = -(cphi[..., None] * cu * grad_X1 + sphi[..., None] * _DZ) / (l4 * sd)[..., None]
-    phi_dot = (grad_phi * pose_dot[:, None, :]).sum(-1)
-    psi_dot = (grad_psi * pose_dot[:, None, :]).sum(-1)
-    ru = cu * X1_ddot + l8 * cphi * phi_dot**2 + l4 * cpsi * psi_dot**2
-    rw = pose_ddot[:, 3][:, None] + l8 * sphi * phi_dot**2 + l4 * spsi * psi_dot**2
-    phi_ddot = (cpsi * ru + spsi * rw) / (l8 * sd)
-    psi_ddot = -(cphi * ru + sphi * rw) / (l4 * sd)
-    x4 = -1.0 / (p.k - 1)
-    # sources in the order of SOURCES: per leg (β, X4, φ, ψ), then θ and Z
-    grad = np.empty((n, len(SOURCES), 4))
-    acc = np.empty((n, len(SOURCES)))
-    grad[:, :12] = np.stack([grad_beta, x4 * grad_X1, grad_phi, grad_psi], axis=2).reshape(n, 12, 4)
-    acc[:, :12] = np.stack([beta_ddot, x4 * X1_ddot, phi_ddot, psi_ddot], axis=2).reshape(n, 12)
-    grad[:, 12] = (0.0, 0.0, 1.0, 0.0)
-    grad[:, 13] = (0.0, 0.0, 0.0, 1.0 / p.k)
-    acc[:, 12], acc[:, 13] = pose_ddot[:, 2], pose_ddot[:, 3] / p.k
+    _, _, _, grad, acc = closed_forms(robot.params, poses, pose_dot, pose_ddot, single=single)
     C = robot._source_map
     v = np.einsum("is,ns->ni", C, (grad * pose_dot[:, None, :]).sum(-1))
     J_a = grad[:, _ACTUATED]  # θ_k = β_k − β_off,k and Z: geometry.actuation_jacobian, already at hand
