@@ -58,6 +58,8 @@ NPAR = 21
 #: status bits, OR-ed over the samples
 NONFINITE, ON_AXIS, UNASSEMBLED, ILL_CONDITIONED = 1, 2, 4, 8
 NSOURCES = 14  # per leg (β, X4, φ, ψ), then θ and Z (loop_rates.SOURCES)
+_MAP_TERMS = 2  # sources per tree joint, at most (tree_map)
+_MAP_OFFSET, _MAP_WRAP = 2 * _MAP_TERMS, 2 * _MAP_TERMS + 1
 ACTUATED_SOURCES = (0, 4, 8, 13)  # β_1, β_2, β_3, Z
 
 
@@ -91,9 +93,11 @@ def _point9(l8, l4, X1, X4, z5):
 
 @_jit
 def _p5(par, x, y, th, z, leg):
-    """P5 of a leg (specification §1): (x, y) + R_pl (cos, sin)(θ + γ_k), z + l_B5; and θ + γ_k."""
+    """P5 of a leg (specification §1): (x, y) + R_pl (cos, sin)(θ + γ_k), z + l_B5; and the
+    cosine and sine of θ + γ_k."""
     ang = th + par[_GAMMA + leg]
-    return x + par[_R] * math.cos(ang), y + par[_R] * math.sin(ang), z + par[_L5], ang
+    c, s = math.cos(ang), math.sin(ang)
+    return x + par[_R] * c, y + par[_R] * s, z + par[_L5], c, s
 
 
 @_jit
@@ -109,7 +113,7 @@ def _sample(par, p, pd, pdd, legs, grad, acc, rates):
     cx4 = -1.0 / (k - 1)
     thd, thdd = pd[2], pdd[2]
     for leg in range(3):
-        p5x, p5y, z5, ang = _p5(par, p[0], p[1], p[2], p[3], leg)
+        p5x, p5y, z5, c, s = _p5(par, p[0], p[1], p[2], p[3], leg)
         dx, dy = p5x - par[_E + 2 * leg], p5y - par[_E + 2 * leg + 1]
         x1 = math.hypot(dx, dy)
         beta = math.atan2(dy, dx)
@@ -127,7 +131,6 @@ def _sample(par, p, pd, pdd, legs, grad, acc, rates):
         if not rates:
             continue
         # rates of d = P5_xy − e_k and of its polar coordinates (X1, β)
-        c, s = math.cos(ang), math.sin(ang)
         ddx, ddy = pd[0] - R * s * thd, pd[1] + R * c * thd
         dddx = pdd[0] - R * s * thdd - R * c * thd**2
         dddy = pdd[1] + R * c * thdd - R * s * thd**2
@@ -140,8 +143,9 @@ def _sample(par, p, pd, pdd, legs, grad, acc, rates):
         g[BETA_DDOT] = (dx * dddy - dy * dddx) / r2 - 2 * dot * cross / r2**2
         g[X1_DDOT] = x1_ddot
         # the pantograph's arms: G⁻¹ = [[l4 cψ, l4 sψ], [−l8 cφ, −l8 sφ]] / (l8 l4 sin(ψ − φ))
-        cphi, sphi, cpsi, spsi = math.cos(phi), math.sin(phi), math.cos(psi), math.sin(psi)
-        sd = math.sin(psi - phi)
+        cphi, sphi = (r9 - x4) / l8, h9 / l8  # the arms 8 → 9 (length l_B8) and 9 → 5 (l_B4)
+        cpsi, spsi = (x1 - r9) / l4, (z5 - h9) / l4
+        sd = spsi * cphi - cpsi * sphi  # sin(ψ − φ)
         phi_dot = psi_dot = 0.0
         for j in range(4):  # ∂d/∂p: d = (x, y) + R_pl (cos, sin)(θ + γ_k) − e_k
             D0 = 1.0 if j == 0 else (-R * s if j == 2 else 0.0)
@@ -208,44 +212,110 @@ def closed_forms(par, poses, pose_dot, pose_ddot, rates, max_cond):
         gi, ai = (grad[i], acc[i]) if rates else (g0, a0)
         status |= _sample(par, poses[i], pose_dot[i], pose_ddot[i], legs[i], gi, ai, rates)
         Z[i] = (poses[i, 3] + par[_L5]) / par[_K] + par[_L2]
-        if rates and not _condition_bound(gi) <= max_cond:
+        if rates and max_cond < np.inf and not _condition_bound(gi) <= max_cond:
             status |= ILL_CONDITIONED
     return status, legs, Z, grad, acc
 
 
 @_jit
-def tree_states(par, max_cond, C, offset, wrapped, poses, pose_dot, pose_ddot):
-    """Tree states of N poses on the closed loop: q = C s + offset (wrapped where ``wrapped``),
-    v = C ṡ, a = C s̈ with the source map C (nv, 14) of ``loop_rates``.
+def _tree_sample(qmap, p, pd, legs, Z, grad, acc, q, v, a):
+    """q = C s + offset (wrapped where flagged), v = C ṡ, a = C s̈ of one sample from its closed
+    forms (legs (3, NF), Z m, grad (14, 4), acc (14,)), C etc. packed in ``qmap`` (:func:`tree_map`):
+    q, v, a (nv,) written."""
+    s, sd = np.empty(NSOURCES), np.empty(NSOURCES)
+    for leg in range(3):
+        s[4 * leg], s[4 * leg + 1] = legs[leg, BETA], legs[leg, X4]
+        s[4 * leg + 2], s[4 * leg + 3] = legs[leg, PHI], legs[leg, PSI]
+    s[12], s[13] = p[2], Z
+    for src in range(NSOURCES):
+        x = 0.0
+        for j in range(4):
+            x += grad[src, j] * pd[j]
+        sd[src] = x
+    for row in range(qmap.shape[0]):
+        qs = vs = as_ = 0.0
+        for e in range(_MAP_TERMS):
+            src = int(qmap[row, 2 * e])
+            if src >= 0:
+                c = qmap[row, 2 * e + 1]
+                qs += c * s[src]
+                vs += c * sd[src]
+                as_ += c * acc[src]
+        qs += qmap[row, _MAP_OFFSET]
+        q[row] = _wrap(qs) if qmap[row, _MAP_WRAP] != 0.0 else qs
+        v[row], a[row] = vs, as_
+
+
+@_jit
+def tree_states(par, max_cond, qmap, poses, pose_dot, pose_ddot):
+    """Tree states of N poses on the closed loop: q = C s + offset (wrapped where flagged),
+    v = C ṡ, a = C s̈ with the source map C (nv, 14) of ``loop_rates`` (packed in ``qmap``,
+    :func:`tree_map`).
 
     Returns ``(status, legs, Z, grad, acc, q, v, a)`` (:func:`closed_forms`; q, v, a (N, nv)).
     """
-    n, nv = poses.shape[0], C.shape[0]
+    n, nv = poses.shape[0], qmap.shape[0]
     status, legs, Z, grad, acc = closed_forms(par, poses, pose_dot, pose_ddot, True, max_cond)
     q, v, a = np.empty((n, nv)), np.empty((n, nv)), np.empty((n, nv))
-    s, sd = np.empty(NSOURCES), np.empty(NSOURCES)
     for i in range(n):
-        for leg in range(3):
-            s[4 * leg], s[4 * leg + 1] = legs[i, leg, BETA], legs[i, leg, X4]
-            s[4 * leg + 2], s[4 * leg + 3] = legs[i, leg, PHI], legs[i, leg, PSI]
-        s[12], s[13] = poses[i, 2], Z[i]
-        for src in range(NSOURCES):
-            x = 0.0
-            for j in range(4):
-                x += grad[i, src, j] * pose_dot[i, j]
-            sd[src] = x
-        for row in range(nv):
-            qs = vs = as_ = 0.0
-            for src in range(NSOURCES):
-                c = C[row, src]
-                if c != 0.0:
-                    qs += c * s[src]
-                    vs += c * sd[src]
-                    as_ += c * acc[i, src]
-            qs += offset[row]
-            q[i, row] = _wrap(qs) if wrapped[row] else qs
-            v[i, row], a[i, row] = vs, as_
+        _tree_sample(qmap, poses[i], pose_dot[i], legs[i], Z[i], grad[i], acc[i], q[i], v[i], a[i])
     return status, legs, Z, grad, acc, q, v, a
+
+
+# one sample's buffers, packed in one array ``work`` (fewer arguments: a cheaper call)
+_W_GRAD, _W_ACC, _W_Q = 3 * NF, 3 * NF + 4 * NSOURCES, 3 * NF + 5 * NSOURCES
+
+
+_SMALL = 96  # scratch of the pose dynamics beyond K and M K (nv, 4) each
+
+
+def work_size(nv: int) -> int:
+    """Length of a one-sample buffer of :func:`sample_state` (and :func:`pose_stage`'s scratch)
+    for a tree of nv joints."""
+    return _W_Q + 11 * nv + 4 + _SMALL
+
+
+def work_views(work: np.ndarray, nv: int) -> dict[str, np.ndarray]:
+    """Named views into a one-sample buffer: legs (3, NF), grad (14, 4), acc (14,), q, v, a
+    (nv,) and tau (4,)."""
+    q = _W_Q
+    return {"legs": work[:_W_GRAD].reshape(3, NF), "grad": work[_W_GRAD:_W_ACC].reshape(NSOURCES, 4),
+            "acc": work[_W_ACC:q], "q": work[q:q + nv], "v": work[q + nv:q + 2 * nv],
+            "a": work[q + 2 * nv:q + 3 * nv], "tau": work[q + 3 * nv:q + 3 * nv + 4]}
+
+
+def tree_map(C, offset, wrapped) -> np.ndarray:
+    """The source map C (nv, 14) (at most two sources per joint), the offsets (nv,) and wrap flags
+    (nv,) of the tree configuration packed as one (nv, 6) array: per joint (source, coefficient)
+    twice (source −1: none, in increasing source order), offset, wrap flag."""
+    C = np.asarray(C, dtype=float)
+    out = np.zeros((C.shape[0], _MAP_WRAP + 1))
+    out[:, :_MAP_OFFSET:2] = -1
+    for row in range(C.shape[0]):
+        nz = np.flatnonzero(C[row])
+        if len(nz) > _MAP_TERMS:
+            raise ValueError(f"tree joint {row} combines {len(nz)} sources, the kernel takes {_MAP_TERMS}")
+        for e, src in enumerate(nz):
+            out[row, 2 * e], out[row, 2 * e + 1] = src, C[row, src]
+    out[:, _MAP_OFFSET], out[:, _MAP_WRAP] = offset, np.asarray(wrapped, float)
+    return out
+
+
+@_jit
+def sample_state(par, max_cond, qmap, p, pd, pdd, work):
+    """:func:`tree_states` of one sample (p, ṗ, p̈ (4,)) into the buffer ``work``
+    (:func:`work_views`; qmap from :func:`tree_map`). Returns the status bits."""
+    nv = qmap.shape[0]
+    legs = work[:_W_GRAD].reshape((3, NF))
+    grad = work[_W_GRAD:_W_ACC].reshape((NSOURCES, 4))
+    acc = work[_W_ACC:_W_Q]
+    status = _sample(par, p, pd, pdd, legs, grad, acc, True)
+    if max_cond < np.inf and not _condition_bound(grad) <= max_cond:
+        status |= ILL_CONDITIONED
+    q0 = _W_Q
+    _tree_sample(qmap, p, pd, legs, (p[3] + par[_L5]) / par[_K] + par[_L2], grad, acc,
+                 work[q0:q0 + nv], work[q0 + nv:q0 + 2 * nv], work[q0 + 2 * nv:q0 + 3 * nv])
+    return status
 
 
 @_jit
@@ -279,21 +349,21 @@ def _solve3_transposed(A, b):
 
 
 @_jit
-def actuator_efforts(C, grad, b):
-    """τ_a = J_a⁻ᵀ Kᵀ b (N, 4) for tree efforts b (N, nv), K = C grad, J_a the rows
-    :data:`ACTUATED_SOURCES` of grad (block-diagonal: the horizontal 3×3 block and 1/k)."""
+def actuator_efforts(qmap, grad, b):
+    """τ_a = J_a⁻ᵀ Kᵀ b (N, 4) for tree efforts b (N, nv), K = C grad (C packed in ``qmap``,
+    :func:`tree_map`), J_a the rows :data:`ACTUATED_SOURCES` of grad (block-diagonal: the
+    horizontal 3×3 block and 1/k)."""
     n, nv = b.shape
     tau = np.empty((n, 4))
     bs, Q = np.empty(NSOURCES), np.empty(4)
     A = np.empty((3, 3))
     for i in range(n):
-        for src in range(NSOURCES):
-            x = 0.0
-            for row in range(nv):
-                c = C[row, src]
-                if c != 0.0:
-                    x += b[i, row] * c
-            bs[src] = x
+        bs[:] = 0.0
+        for row in range(nv):
+            for e in range(_MAP_TERMS):
+                src = int(qmap[row, 2 * e])
+                if src >= 0:
+                    bs[src] += b[i, row] * qmap[row, 2 * e + 1]
         for j in range(4):
             x = 0.0
             for src in range(NSOURCES):
@@ -322,6 +392,171 @@ def platform_points(par, poses):
     out = np.empty((poses.shape[0], 3, 3))
     for i in range(poses.shape[0]):
         for leg in range(3):
-            x, y, z, _ = _p5(par, poses[i, 0], poses[i, 1], poses[i, 2], poses[i, 3], leg)
+            x, y, z, _, _ = _p5(par, poses[i, 0], poses[i, 1], poses[i, 2], poses[i, 3], leg)
             out[i, leg, 0], out[i, leg, 1], out[i, leg, 2] = x, y, z
+    return out
+
+
+def mass_pattern(model) -> np.ndarray:
+    """The (i, r), i ≤ r, where the joint-space mass matrix of a tree of 1-DOF joints can be
+    non-zero (one joint supports the other), (npairs, 2) int."""
+    pairs = {(min(model.idx_vs[a], model.idx_vs[j]), max(model.idx_vs[a], model.idx_vs[j]))
+             for j in range(1, model.njoints) for a in model.supports[j] if a > 0}
+    if any(model.nvs[j] != 1 for j in range(1, model.njoints)):
+        raise ValueError("the pose dynamics take trees of 1-DOF joints")
+    return np.array(sorted(pairs), dtype=np.int64)
+
+
+@_jit
+def _pose_dynamics(qmap, mpairs, work, M, h, tau_ff, y, state, deriv):
+    """The equations of motion in the pose p of one state (p, ṗ) = ``state[:8]``:
+    M_p p̈ = J_aᵀ τ − h_p.
+
+    ``work`` the state's :func:`sample_state` buffer (its grad: K = C grad = ∂q/∂p, J_a the rows
+    :data:`ACTUATED_SOURCES`; the applied τ is written into its tau), ``qmap`` (:func:`tree_map`),
+    ``M`` (nv, nv) the tree's mass matrix (its upper triangle at ``mpairs``, :func:`mass_pattern`,
+    read), ``h`` (nv,) = rnea(q, v, K̇ ṗ) N·m and N, ``tau_ff`` (4,) efforts, ``y`` (4,) an
+    acceleration command on q_a (rad/s², m/s²) added through the reduced mass
+    M_a = J_a⁻ᵀ M_p J_a⁻¹: τ = τ_ff + M_a y; M_p = Kᵀ M K, h_p = Kᵀ h. Writes the time derivative
+    of the state (p, ṗ, work of the actuators) into ``deriv`` (9,): (ṗ, p̈, τ · q̇_a) with
+    q̇_a = J_a ṗ. Returns the kinetic energy T = ½ ṗᵀ M_p ṗ (J).
+    """
+    nv = qmap.shape[0]
+    grad = work[_W_GRAD:_W_ACC].reshape((NSOURCES, 4))
+    o = _W_Q + 3 * nv
+    tau = work[o:o + 4]
+    K = work[o + 4:o + 4 + 4 * nv].reshape((nv, 4))
+    MK = work[o + 4 + 4 * nv:o + 4 + 8 * nv].reshape((nv, 4))
+    small = work[o + 4 + 8 * nv:]
+    Mp, L = small[:16].reshape((4, 4)), small[16:32].reshape((4, 4))
+    rhs, z, u, w = small[32:36], small[36:40], small[40:44], small[44:48]
+    pose_dot = state[4:8]
+    for row in range(nv):
+        for j in range(4):
+            K[row, j] = MK[row, j] = 0.0
+        for e in range(_MAP_TERMS):
+            src = int(qmap[row, 2 * e])
+            if src >= 0:
+                for j in range(4):
+                    K[row, j] += qmap[row, 2 * e + 1] * grad[src, j]
+    for e in range(mpairs.shape[0]):
+        i, r = mpairs[e, 0], mpairs[e, 1]
+        m = M[i, r]
+        for j in range(4):
+            MK[i, j] += m * K[r, j]
+        if i != r:
+            for j in range(4):
+                MK[r, j] += m * K[i, j]
+    for i in range(4):
+        for j in range(i, 4):
+            x = 0.0
+            for r in range(nv):
+                x += K[r, i] * MK[r, j]
+            Mp[i, j] = Mp[j, i] = x
+        x = 0.0
+        for r in range(nv):
+            x += K[r, i] * h[r]
+        rhs[i] = -x
+    tau[:] = tau_ff
+    if y[0] != 0.0 or y[1] != 0.0 or y[2] != 0.0 or y[3] != 0.0:
+        A = np.empty((3, 3))
+        for r in range(3):
+            for j in range(3):
+                A[r, j] = grad[4 * r, j]
+        u[:3] = _solve3_transposed(A.T.copy(), y[:3].copy())  # J_a u = y
+        u[3] = y[3] / grad[13, 3]
+        for i in range(4):
+            w[i] = 0.0
+            for j in range(4):
+                w[i] += Mp[i, j] * u[j]
+        tau[:3] += _solve3_transposed(A, w[:3].copy())  # M_a y = J_a⁻ᵀ M_p u
+        tau[3] += w[3] / grad[13, 3]
+    for j in range(4):  # J_aᵀ τ
+        x = tau[3] * grad[13, j]
+        for r in range(3):
+            x += grad[4 * r, j] * tau[r]
+        rhs[j] += x
+    for i in range(4):  # Cholesky factor of M_p (symmetric positive definite)
+        for j in range(i + 1):
+            x = Mp[i, j]
+            for r in range(j):
+                x -= L[i, r] * L[j, r]
+            L[i, j] = math.sqrt(x) if i == j else x / L[j, j]
+    for i in range(4):
+        x = rhs[i]
+        for j in range(i):
+            x -= L[i, j] * z[j]
+        z[i] = x / L[i, i]
+    for i in range(3, -1, -1):  # p̈ into deriv[4:8]
+        x = z[i]
+        for j in range(i + 1, 4):
+            x -= L[j, i] * deriv[4 + j]
+        deriv[4 + i] = x / L[i, i]
+    T = power = 0.0
+    for i in range(4):
+        deriv[i] = pose_dot[i]
+        qa_dot = 0.0
+        for j in range(4):
+            T += 0.5 * pose_dot[i] * Mp[i, j] * pose_dot[j]
+            qa_dot += grad[ACTUATED_SOURCES[i], j] * pose_dot[j]
+        power += tau[i] * qa_dot
+    deriv[8] = power
+    return T
+
+
+# ----------------------------------------------------------------- RK4
+@_jit
+def rk4_update(y, k, stage, dt, rk):
+    """Classical RK4 bookkeeping after the derivative ``k`` of stage 0–3 of a step from ``y``.
+
+    ``rk`` (≥ 2, n): rk[0] the next stage's input state (after stage 3: the new y, also written
+    into ``y``), rk[1] the running sum k1 + 2 k2 + 2 k3 + k4."""
+    if stage == 0:
+        rk[1, :] = k
+    elif stage < 3:
+        rk[1, :] += 2 * k
+    else:
+        rk[1, :] += k
+    c = dt / 2 if stage < 2 else dt
+    if stage < 3:
+        for i in range(y.shape[0]):
+            rk[0, i] = y[i] + c * k[i]
+    else:
+        for i in range(y.shape[0]):
+            y[i] += dt / 6 * rk[1, i]
+        rk[0, :] = y
+
+
+@_jit
+def pose_stage(par, qmap, mpairs, M, h, tau_ff, cmd, y, stage, dt, work, rk, rec):
+    """One RK4 stage of the equations of motion in the pose, state y = (p, ṗ, work) (9,).
+
+    ``work`` holds the tree state of the stage's input rk[0] (:func:`sample_state`), ``M`` and
+    ``h`` Pinocchio's mass matrix and rnea(q, v, K̇ ṗ) there, ``tau_ff``, ``cmd`` as in
+    :func:`_pose_dynamics`; ``rk`` (4, 9): :func:`rk4_update`'s two rows, the stage's derivative
+    and zeros. Stage 0 writes the applied τ and T into ``rec`` (5,); stages 0–3
+    then advance :func:`rk4_update` and leave the next stage's tree state in ``work``
+    (stage 4: the derivative only, for the record of the last state). Returns the status bits of
+    the next stage's state."""
+    k = rk[2]
+    T = _pose_dynamics(qmap, mpairs, work, M, h, tau_ff, cmd, rk[0], k)
+    if stage == 0 or stage == 4:
+        nv = qmap.shape[0]
+        rec[:4] = work[_W_Q + 3 * nv:_W_Q + 3 * nv + 4]
+        rec[4] = T
+    if stage == 4:
+        return 0
+    rk4_update(y, k, stage, dt, rk)
+    x = rk[0]
+    return sample_state(par, np.inf, qmap, x[:4], x[4:8], rk[3, :4], work)
+
+
+@_jit
+def max_abs(x):
+    """max |x_i| of a vector (NaN if any x_i is)."""
+    out = 0.0
+    for i in range(x.shape[0]):
+        a = abs(x[i])
+        if not a <= out:
+            out = a
     return out

@@ -19,12 +19,13 @@ det G = l_B8 l_B4 sin(ψ − φ), non-zero inside the workspace (the pantograph 
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
 
 from . import _kernel
-from .geometry import closed_forms
+from .geometry import BETA_OFF, closed_forms
 
 #: the closed-form sources every tree joint is a linear combination of, per leg then shared
 SOURCES = tuple(f"{name}{k}" for k in range(3) for name in ("beta", "X4", "phi", "psi")) + ("theta", "Z")
@@ -55,6 +56,36 @@ def source_map(robot) -> np.ndarray:
     C[vi["leg1_joint6"], col["theta"]], C[vi["leg1_joint6"], col["beta0"]] = 1, -1
     C[vi["joint1"], col["Z"]] = 1
     return C
+
+
+def configuration_map(robot) -> tuple[np.ndarray, np.ndarray]:
+    """``(offset, wrapped)``, each (nq,): the tree configuration is q = C s + offset, wrapped to
+    (−π, π] where ``wrapped`` (C the :func:`source_map`, s the :data:`SOURCES`' values; offsets
+    rad, the β offsets of joints 10 and 2), as :func:`paminsa_pin.kinematics.tree_configurations`
+    places it."""
+    offset, wrapped = np.zeros(robot.nq), np.zeros(robot.nq, dtype=bool)
+    qi = robot.q_index
+    for k in range(3):
+        for joint in ("joint10", "joint2"):
+            offset[qi[f"leg{k + 1}_{joint}"]] = -BETA_OFF[k]
+        for joint in ("joint10", "joint2", "joint9", "joint7"):
+            wrapped[qi[f"leg{k + 1}_{joint}"]] = True
+    wrapped[qi["leg1_joint6"]] = True
+    return offset, wrapped
+
+
+_MAPS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def kernel_maps(robot) -> tuple[np.ndarray, np.ndarray]:
+    """The robot's tree map (:func:`paminsa_pin._kernel.tree_map` of :func:`source_map` and
+    :func:`configuration_map`) and mass-matrix pattern (:func:`paminsa_pin._kernel.mass_pattern`),
+    built once per robot."""
+    maps = _MAPS.get(robot)
+    if maps is None:
+        maps = _MAPS[robot] = (_kernel.tree_map(robot._source_map, *configuration_map(robot)),
+                               _kernel.mass_pattern(robot.model))
+    return maps
 
 
 @dataclass(frozen=True)

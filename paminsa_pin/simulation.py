@@ -1,10 +1,21 @@
-"""Forward constrained simulation of the closed-loop machine (the role ADAMS plays in the paper).
+"""Forward simulation of the closed-loop machine (the role ADAMS plays in the paper), RK4.
 
-Each step solves Pinocchio's constrained forward dynamics as an explicit KKT system
-(``pin.forwardDynamics``) on a fixed, non-redundant set of closure rows (``Paminsa.rows_for``):
-off the loop manifold — where RK4 stages sit, O(dt²) away — the redundant rows of the planar
-loops become independent, so they are never handed to the solver, and no damping is needed.
-Optional Baumgarte terms pull the closures back: J a = −γ − 2ζω J v − ω² r.
+Two integrators of the same equations of motion:
+
+- ``integrator="pose"`` (default): the machine has 4 degrees of freedom and the closed form
+  gives the whole loop from the pose p, so the state is (p, ṗ) and every stage rebuilds the tree
+  state exactly, q(p), v = K ṗ, K = ∂q/∂p (:mod:`paminsa_pin._kernel`): the closures hold by
+  construction, with no drift and no redundant rows. The equations are Lagrange's in p,
+  M_p p̈ = J_aᵀ τ_a − h_p with M_p = Kᵀ M K (``pin.crba``) and h_p = Kᵀ rnea(q, v, K̇ ṗ).
+- ``integrator="kkt"``: the tree state (q, v), each stage solving Pinocchio's constrained
+  forward dynamics as an explicit KKT system (``pin.forwardDynamics``) on a fixed, non-redundant
+  set of closure rows (``Paminsa.rows_for``): off the loop manifold — where RK4 stages sit,
+  O(dt²) away — the redundant rows of the planar loops become independent, so they are never
+  handed to the solver, and no damping is needed. Optional Baumgarte terms pull the closures
+  back: J a = −γ − 2ζω J v − ω² r. Kept as the cross-check of the first.
+
+Efforts that do not depend on the state (samples, :func:`trajectory_efforts`) are evaluated once,
+vectorized, at every stage time of the run before it starts.
 """
 
 from __future__ import annotations
@@ -18,10 +29,16 @@ import pinocchio as pin
 import scipy.interpolate
 import scipy.linalg
 
-from . import closures
+from . import _kernel, closures
+from ._arrays import as_single
 from .dynamics import reduced_mass_matrix
-from .geometry import actuation_rates
+from .geometry import actuation_rates, check_legs, kernel_parameters, wrap
+from .kinematics import configuration, platform_pose
+from .loop_rates import kernel_maps
 from .model import Paminsa, Workspace
+
+#: the integrators of :func:`simulate`
+INTEGRATORS = ("pose", "kkt")
 
 
 @dataclass(frozen=True)
@@ -47,7 +64,48 @@ class SimulationResult:
     energy_error: np.ndarray
 
 
-class _Dynamics:
+class _PoseDynamics:
+    """The equations of motion in the pose p (see the module), with one sample's buffers:
+    ``q``, ``v``, ``a0`` (nv,) the tree state of the stage being evaluated (a₀ = K̇ ṗ, the tree
+    acceleration at p̈ = 0), ``rk`` the RK4 stage input and sum, ``rec`` the applied τ and T."""
+
+    def __init__(self, robot: Paminsa, ws: Workspace):
+        self.robot, self.ws = robot, ws
+        self.par = kernel_parameters(robot.params)
+        self.qmap, self.mpairs = kernel_maps(robot)
+        self.work = np.empty(_kernel.work_size(robot.nv))
+        views = _kernel.work_views(self.work, robot.nv)
+        self.legs, self.grad, self.q, self.v, self.a0 = (views[k] for k in ("legs", "grad", "q", "v", "a"))
+        self.rk, self.rec = np.zeros((4, 9)), np.empty(5)
+        self._calcs = [(cm.calc, cd) for cm, cd in zip(robot.constraint_models, ws.constraint_datas)]
+        self._errors = np.empty(robot.n_closure_rows)
+
+    def check(self, status: int, t: float) -> None:
+        """Raise if the kernel flagged the stage state at time t (s)."""
+        if status & _kernel.NONFINITE:
+            raise FloatingPointError(f"simulation diverged at t = {t:.6g} s")
+        try:
+            check_legs(self.robot.params, self.legs[None], status, single=True)
+        except (ValueError, ArithmeticError) as exc:
+            raise type(exc)(f"at t = {t:.6g} s the simulated motion leaves the workspace: {exc}") from exc
+
+    def start(self, y: np.ndarray) -> None:
+        """Make y = (p, ṗ, work) the first stage's input."""
+        self.rk[0] = y
+        status = _kernel.sample_state(self.par, np.inf, self.qmap, y[:4], y[4:8], np.zeros(4), self.work)
+        if status:
+            self.check(status, 0.0)
+
+    def closure_residual(self) -> float:
+        """Largest closure residual (m) on the placements in the data (after a WORLD ``crba``)."""
+        m, d = self.robot.model, self.ws.data
+        for calc, cd in self._calcs:
+            calc(m, d, cd)
+        errors = np.concatenate([cd.constraint_position_error for _, cd in self._calcs], out=self._errors)
+        return _kernel.max_abs(errors)
+
+
+class _KKTDynamics:
     """Right-hand side of the constrained equations of motion, with reusable buffers."""
 
     def __init__(self, robot: Paminsa, baumgarte: tuple[float, float] | None, ws: Workspace):
@@ -86,55 +144,104 @@ class _Dynamics:
         return residual, d.kinetic_energy + d.potential_energy
 
 
-def sampled_efforts(times, values) -> Callable[[float, object], np.ndarray]:
-    """Efforts given as samples (N, 4) at ``times`` (N,) s, interpolated by a cubic spline
-    (held constant outside the samples)."""
-    times = np.asarray(times, dtype=float)
-    values = np.asarray(values, dtype=float)
-    if values.ndim != 2 or values.shape[1] != 4 or times.shape != (values.shape[0],):
-        raise ValueError(f"efforts must be (N, 4) with N sample times, got {values.shape} and {times.shape}")
-    if not (np.all(np.isfinite(values)) and np.all(np.isfinite(times))):
-        raise ValueError("efforts and their times must be finite")
-    if values.shape[0] < 2 or np.any(np.diff(times) <= 0):
-        raise ValueError("effort sample times must be at least 2 and strictly increasing")
-    coeffs = scipy.interpolate.CubicSpline(times, values, axis=0).c  # (4, N − 1, 4): cubic per interval
-    last = len(times) - 2
+class SampledEfforts:
+    """Efforts given as samples (N, 4) at ``times`` (N,) s, interpolated by a cubic spline (held
+    constant outside the samples): ``f(t, state=None) -> (4,)`` and, vectorized, ``f.at(t)``."""
 
-    cache = [None, None]  # the last (t, efforts): RK4's two midpoint stages share their time
+    def __init__(self, times, values):
+        times = np.asarray(times, dtype=float)
+        values = np.asarray(values, dtype=float)
+        if values.ndim != 2 or values.shape[1] != 4 or times.shape != (values.shape[0],):
+            raise ValueError(f"efforts must be (N, 4) with N sample times, got {values.shape} and {times.shape}")
+        if not (np.all(np.isfinite(values)) and np.all(np.isfinite(times))):
+            raise ValueError("efforts and their times must be finite")
+        if values.shape[0] < 2 or np.any(np.diff(times) <= 0):
+            raise ValueError("effort sample times must be at least 2 and strictly increasing")
+        self.times = times
+        self._coeffs = scipy.interpolate.CubicSpline(times, values, axis=0).c  # (4, N − 1, 4): per interval
 
-    def efforts(t, state=None):
-        if t != cache[0]:
-            i = min(max(int(np.searchsorted(times, t, side="right")) - 1, 0), last)
-            h = min(max(t, times[0]), times[-1]) - times[i]
-            c = coeffs[:, i]
-            cache[0], cache[1] = t, ((c[0] * h + c[1]) * h + c[2]) * h + c[3]
-        return cache[1].copy()
+    def at(self, t) -> np.ndarray:
+        """Efforts (…, 4) at times t (…) s (N·m, N)."""
+        t = np.asarray(t, dtype=float)
+        times = self.times
+        i = np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 2)
+        h = np.clip(t, times[0], times[-1]) - times[i]
+        c = self._coeffs[:, i]
+        return ((c[0] * h[..., None] + c[1]) * h[..., None] + c[2]) * h[..., None] + c[3]
 
-    return efforts
+    def __call__(self, t, state=None) -> np.ndarray:
+        return self.at(t)
+
+
+def sampled_efforts(times, values) -> SampledEfforts:
+    """Efforts given as samples (N, 4) (N·m, N) at ``times`` (N,) s: a :class:`SampledEfforts`."""
+    return SampledEfforts(times, values)
+
+
+def stage_times(duration: float, dt: float) -> np.ndarray:
+    """The stage times of :func:`simulate`'s RK4 loop, (steps + 1, 3) s: per step n, t = n dt,
+    t + dt/2 (stages 2 and 3) and t + dt, formed as the loop forms them (the last row: t only)."""
+    steps = round(duration / dt)
+    t = np.arange(steps + 1) * dt
+    return np.stack([t, t + dt / 2, t + dt], axis=1)
+
+
+class _TrajectoryEfforts:
+    """The exact inverse-dynamics efforts of a trajectory at a run's stage times (see
+    :func:`trajectory_efforts`)."""
+
+    def __init__(self, robot: Paminsa, trajectory, duration: float, dt: float):
+        self.robot, self.trajectory = robot, trajectory
+        times: dict[float, int] = {}
+        grid = stage_times(duration, dt)
+        for s in [*grid[:-1].ravel().tolist(), grid[-1, 0]]:
+            times.setdefault(s, len(times))
+        self._index = times
+        self._tau = robot.inverse_dynamics(*trajectory.at(np.fromiter(times, float, len(times))))
+
+    def __call__(self, t, state=None) -> np.ndarray:
+        i = self._index.get(t)
+        return self._tau[i].copy() if i is not None else self.robot.inverse_dynamics(*self.trajectory.at(t))
+
+    def at(self, t) -> np.ndarray:
+        """Efforts (…, 4) at times t (…) s: the precomputed ones where t is a stage time."""
+        t = np.asarray(t, dtype=float)
+        idx = np.fromiter((self._index.get(x, -1) for x in t.ravel().tolist()), int, t.size)
+        out = self._tau[np.maximum(idx, 0)]
+        if (idx < 0).any():
+            out[idx < 0] = self.robot.inverse_dynamics(*self.trajectory.at(t.ravel()[idx < 0]))
+        return out.reshape(*t.shape, 4)
 
 
 def trajectory_efforts(robot: Paminsa, trajectory, duration: float, dt: float) -> Callable[[float, object], np.ndarray]:
     """The exact inverse-dynamics efforts of ``trajectory`` at every RK4 stage time of
-    ``simulate(..., duration, dt)``, computed in one batch: ``f(t, state) -> (4,)`` (N·m, N).
+    ``simulate(..., duration, dt)``, computed in one batch: ``f(t, state) -> (4,)`` (N·m, N),
+    and, vectorized, ``f.at(t)``.
 
     Equal, bit for bit, to calling ``robot.inverse_dynamics(*trajectory.at(t))`` at each stage
-    (the stage times are formed as :func:`simulate` forms them); a time off that grid is
-    computed on demand.
+    (the stage times are :func:`stage_times`); a time off that grid is computed on demand.
     """
-    steps = int(round(duration / dt))
-    times = {}
-    for n in range(steps + 1):  # the expressions of simulate's loop
-        t = n * dt
-        for s in (t, t + dt / 2, t + dt) if n < steps else (t,):
-            times.setdefault(s, len(times))
-    grid = np.fromiter(times, float, len(times))
-    tau = robot.inverse_dynamics(*trajectory.at(grid))
+    return _TrajectoryEfforts(robot, trajectory, duration, dt)
 
-    def efforts(t, state=None):
-        i = times.get(t)
-        return tau[i].copy() if i is not None else robot.inverse_dynamics(*trajectory.at(t))
 
-    return efforts
+def _stage_table(efforts, grid: np.ndarray) -> np.ndarray:
+    """State-independent efforts at every stage time of ``grid`` (:func:`stage_times`), one
+    vectorized ``efforts.at`` call: (steps + 1, 3, 4) (the last step only has its first stage)."""
+    times = np.concatenate([grid[:-1].ravel(), grid[-1:, 0]])
+    values = np.asarray(efforts.at(times), dtype=float)
+    if values.shape != (len(times), 4) or not np.all(np.isfinite(values)):
+        raise ValueError(f"efforts.at must give 4 finite values per stage time, got shape {values.shape}")
+    table = np.empty((*grid.shape, 4))
+    table[:-1] = values[:-1].reshape(-1, 3, 4)
+    table[-1] = values[-1]
+    return table
+
+
+def _check_efforts(tau, t: float) -> np.ndarray:
+    tau = np.asarray(tau, dtype=float)
+    if tau.shape != (4,) or not math.isfinite(tau.sum()):  # a NaN or inf makes the sum non-finite
+        raise ValueError(f"efforts at t = {t:.6g} s must be 4 finite values, got {tau!r}")
+    return tau
 
 
 def simulate(
@@ -148,6 +255,7 @@ def simulate(
     reference=None,
     gains: tuple[float, float] = (1.0e4, 200.0),
     baumgarte: tuple[float, float] | None = None,
+    integrator: str = "pose",
 ) -> SimulationResult:
     """Integrate the closed-loop dynamics with fixed-step RK4.
 
@@ -156,10 +264,13 @@ def simulate(
     efforts : callable or array_like
         Either ``f(t, (q, v)) -> (4,)`` efforts (N·m, N·m, N·m, N), evaluated at every
         integrator stage, or samples (N, 4) at ``effort_times`` (N,) s, interpolated by a cubic
-        spline.
+        spline. A callable with a vectorized ``at(times)`` (:class:`SampledEfforts`,
+        :func:`trajectory_efforts`) is state-independent: it is evaluated once at every stage
+        time before the run.
     initial_state : (q, v)
         Tree configuration and velocity (``robot.state(pose, pose_dot)[:2]``); the closures must
-        hold to 1e-9 m.
+        hold to 1e-9 m (and, for the pose integrator, v = K ṗ to 1e-9 per unit of |v| on the
+        closed form's branch of the loop).
     duration, dt : float
         Simulated time and step, s.
     reference : Trajectory, optional
@@ -169,9 +280,22 @@ def simulate(
     gains : (float, float)
         (k_p in s⁻², k_d in s⁻¹) of the tracking loop (default: a critically damped 100 rad/s loop).
     baumgarte : (float, float), optional
-        (k_p in s⁻², k_d in s⁻¹) closure stabilisation; none by default (RK4 at 1 ms drifts
-        by ~1e-11 m over 2 s).
+        (k_p in s⁻², k_d in s⁻¹) closure stabilisation of the KKT integrator; none by default
+        (RK4 at 1 ms drifts by ~1e-11 m over 2 s).
+    integrator : {"pose", "kkt"}
+        Equations of motion in the pose p with the tree rebuilt exactly at every stage
+        (default), or the constraint-KKT system on the tree state (see the module).
+
+    Returns
+    -------
+    SimulationResult
+        One row per step; the pose integrator records the exactly rebuilt tree states.
     """
+    if integrator not in INTEGRATORS:
+        raise ValueError(f"integrator must be one of {INTEGRATORS}, got {integrator!r}")
+    if baumgarte is not None and integrator != "kkt":
+        raise ValueError("baumgarte stabilises the closures of integrator='kkt' only (the pose integrator "
+                         "keeps them exact)")
     for name, val in (("duration", duration), ("dt", dt)):
         if not np.isfinite(val) or val <= 0:
             raise ValueError(f"{name} must be a finite number > 0 s, got {val}")
@@ -187,62 +311,148 @@ def simulate(
     if not (np.all(np.isfinite(q0)) and np.all(np.isfinite(v0))):
         raise ValueError("initial_state must be finite")
     ws = robot.workspace()
-    dyn = _Dynamics(robot, baumgarte, ws)
     res0 = np.max(np.abs(closures.residual(robot, q0, ws)))
     if res0 > 1e-9:
         raise ValueError(f"initial_state violates the closures by {res0:.3g} m (> 1e-9 m)")
+    grid = stage_times(duration, dt)
+    table = _stage_table(efforts, grid) if hasattr(efforts, "at") else None
+    run = _pose_run if integrator == "pose" else _kkt_run
+    return run(robot, ws, efforts, table, (q0, v0), grid, dt, reference, gains, baumgarte)
+
+
+def _pd_command(robot: Paminsa, reference, gains, t: float, q_a, q_a_dot) -> np.ndarray:
+    """k_p e + k_d ė of the tracking loop (rad/s², m/s²), e = q_a,ref(t) − q_a."""
+    p, pd, pdd = (x[None] for x in reference.at(t))
+    qa_ref, qad_ref, _ = actuation_rates(robot.params, p, pd, pdd)
+    return gains[0] * (qa_ref[0] - q_a) + gains[1] * (qad_ref[0] - q_a_dot)
+
+
+def _pose_run(robot, ws, efforts, table, initial_state, grid, dt, reference, gains, _) -> SimulationResult:
+    q0, v0 = initial_state
+    dyn = _PoseDynamics(robot, ws)
     act = robot.actuated_v
-    kp, kd = gains
+    p0 = platform_pose(robot, q0, ws)
+    branch = np.abs(wrap(configuration(robot, p0) - q0)).max()
+    if branch > 1e-8:
+        raise ValueError(f"initial_state is {branch:.3g} rad or m away from the closed form's branch of the loop "
+                         "at its pose (another assembly mode): use integrator='kkt'")
+    dyn.start(np.concatenate([p0, np.zeros(5)]))
+    pd0 = np.linalg.solve(dyn.grad[list(_kernel.ACTUATED_SOURCES)], v0[act])
+    y = np.concatenate([p0, pd0, [0.0]])
+    dyn.start(y)
+    off = np.abs(dyn.v - v0).max()
+    if off > 1e-9 * max(1.0, np.abs(v0).max()):
+        raise ValueError(f"initial_state's velocity violates the closures by {off:.3g} rad/s or m/s "
+                         "(v ≠ K ṗ): use integrator='kkt'")
+    M = grid.shape[0]
+    out_q, out_v, out_tau = np.empty((M, robot.nq)), np.empty((M, robot.nv)), np.empty((M, 4))
+    residual, energy, work = np.empty(M), np.empty(M), np.empty(M)
+    m, d = robot.model, ws.data
+    par, qmap, mpairs, buf, rk, rec = dyn.par, dyn.qmap, dyn.mpairs, dyn.work, dyn.rk, dyn.rec
+    q, v, a0 = dyn.q, dyn.v, dyn.a0
+    no_command, world = np.zeros(4), pin.Convention.WORLD
+    for n in range(M):
+        out_q[n], out_v[n], work[n] = q, v, y[8]
+        for stage, column in _STAGES if n < M - 1 else _LAST:
+            t = grid[n, column]
+            if table is not None:
+                tau_ff = table[n, column]
+            else:
+                tau_ff = _check_efforts(efforts(t, (q.copy(), v.copy())), t)
+            cmd = no_command if reference is None else _pd_command(robot, reference, gains, t, q[act], v[act])
+            if stage in (0, 4):  # the recorded state: the WORLD convention also places the bodies
+                Mq = pin.crba(m, d, q, world)
+                V = pin.computePotentialEnergy(m, d)
+                residual[n] = dyn.closure_residual()
+            else:
+                Mq = pin.crba(m, d, q)
+            status = _kernel.pose_stage(par, qmap, mpairs, Mq, pin.rnea(m, d, q, v, a0), tau_ff, cmd, y, stage, dt,
+                                        buf, rk, rec)
+            if stage in (0, 4):
+                out_tau[n], energy[n] = rec[:4], rec[4] + V
+            if status:
+                dyn.check(status, grid[n, _NEXT_COLUMN[stage]])
+    return _result(robot, grid, out_q, out_v, out_tau, residual, energy, work)
 
-    def control(t, q, v):
-        tau = np.asarray(efforts(t, (q, v)), dtype=float)
-        if tau.shape != (4,) or not math.isfinite(tau.sum()):  # a NaN or inf makes the sum non-finite
-            raise ValueError(f"efforts at t = {t:.6g} s must be 4 finite values, got {tau!r}")
-        if reference is not None:
-            p, pd, pdd = (x[None] for x in reference.at(t))
-            qa_ref, qad_ref, _ = actuation_rates(robot.params, p, pd, pdd)
-            e, ed = qa_ref[0] - q[act], qad_ref[0] - v[act]
-            tau = tau + reduced_mass_matrix(robot, q, ws) @ (kp * e + kd * ed)
-        return tau
 
-    nq = robot.nq
-    deriv = np.empty(2 * nq + 1)  # d/dt of the integrated state y = (q, v, work of the actuators)
+#: RK4's stages (index, column of its time in stage_times) and the column of the next stage's time
+_STAGES = ((0, 0), (1, 1), (2, 1), (3, 2))
+_LAST = ((4, 0),)
+_NEXT_COLUMN = (1, 1, 2, 2)
 
-    def rhs(t, y, k):
-        q, v = y[:nq], y[nq:-1]
-        tau = control(t, q, v)
-        out = deriv.copy()
-        out[:nq], out[nq:-1], out[-1] = v, dyn.acceleration(q, v, tau, k), tau @ v.take(act)
-        return out, tau
 
-    steps = int(round(duration / dt))
-    M = steps + 1
+def _rk4(rhs, y, grid: np.ndarray, dt: float, record) -> None:
+    """Fixed-step RK4 (:func:`paminsa_pin._kernel.rk4_update`): ``rhs(n, stage, column, y) -> dy/dt``
+    at the stage time ``grid[n, column]``; ``record(n)`` after the first stage of every step."""
+    rk = np.empty((2, y.shape[0]))
+    rk[0] = y
+    steps = grid.shape[0] - 1
+    for n in range(steps + 1):
+        for stage, column in _STAGES if n < steps else _LAST:
+            k = rhs(n, stage, column, rk[0])
+            if stage in (0, 4):
+                record(n)
+            if stage < 4:
+                _kernel.rk4_update(y, k, stage, dt, rk)
+        if not math.isfinite(y.sum()):
+            raise FloatingPointError(f"simulation diverged at t = {grid[n, 2]:.6g} s")
+
+
+def _kkt_run(robot, ws, efforts, table, initial_state, grid, dt, reference, gains, baumgarte) -> SimulationResult:
+    q0, v0 = initial_state
+    dyn = _KKTDynamics(robot, baumgarte, ws)
+    act, nq = robot.actuated_v, robot.nq
+    M = grid.shape[0]
     Y, out_tau = np.empty((M, 2 * nq + 1)), np.empty((M, 4))
     residual, energy = np.empty(M), np.empty(M)
-    y = np.concatenate([q0, v0, [0.0]])
-    for n in range(steps + 1):
-        t = n * dt
-        k = robot.row_set_index(y[:nq])  # one independent row set for the whole step
-        k1, out_tau[n] = rhs(t, y, k)
-        Y[n] = y
+    deriv = np.empty(2 * nq + 1)  # d/dt of the integrated state y = (q, v, work of the actuators)
+    rows = [0]
+
+    def rhs(n, stage, column, y):
+        t = grid[n, column]
+        q, v = y[:nq], y[nq:-1]
+        if stage in (0, 4):
+            rows[0] = robot.row_set_index(q)  # one independent row set for the whole step
+            Y[n] = y
+        tau = _check_efforts(table[n, column] if table is not None else efforts(t, (q, v)), t)
+        if reference is not None:
+            command = _pd_command(robot, reference, gains, t, q[act], v[act])
+            tau = tau + reduced_mass_matrix(robot, q, ws) @ command
+        out = deriv.copy()
+        out[:nq], out[nq:-1], out[-1] = v, dyn.acceleration(q, v, tau, rows[0]), tau @ v.take(act)
+        if stage in (0, 4):
+            out_tau[n] = tau
+        return out
+
+    def record(n):
         residual[n], energy[n] = dyn.last_state_report()
-        if n == steps:
-            break
-        k2, _ = rhs(t + dt / 2, y + dt / 2 * k1, k)
-        k3, _ = rhs(t + dt / 2, y + dt / 2 * k2, k)
-        k4, _ = rhs(t + dt, y + dt * k3, k)
-        y = y + dt / 6 * (k1 + 2 * (k2 + k3) + k4)
-        if not np.all(np.isfinite(y)):
-            raise FloatingPointError(f"simulation diverged at t = {t + dt:.6g} s")
-    out_q, out_v, work = Y[:, :nq], Y[:, nq:-1], Y[:, -1]
-    t = np.arange(M) * dt
-    return SimulationResult(
-        t, out_q, out_v, out_q[:, act], out_v[:, act], out_tau, residual, energy, work,
-        energy - energy[0] - work,
-    )  # fmt: skip
+
+    _rk4(rhs, np.concatenate([q0, v0, [0.0]]), grid, dt, record)
+    return _result(robot, grid, Y[:, :nq], Y[:, nq:-1], out_tau, residual, energy, Y[:, -1])
+
+
+def _result(robot, grid, q, v, tau, residual, energy, work) -> SimulationResult:
+    act = robot.actuated_v
+    return SimulationResult(grid[:, 0], q, v, q[:, act], v[:, act], tau, residual, energy, work,
+                            energy - energy[0] - work)
 
 
 def accelerations(robot: Paminsa, q, v, tau_a) -> np.ndarray:
     """Tree accelerations (nv,) of the constrained dynamics at (q, v) under efforts τ_a (4,)."""
     q = np.asarray(q, float)
-    return _Dynamics(robot, None, robot._ws).acceleration(q, np.asarray(v, float), tau_a, robot.row_set_index(q))
+    return _KKTDynamics(robot, None, robot._ws).acceleration(q, np.asarray(v, float), tau_a, robot.row_set_index(q))
+
+
+def pose_accelerations(robot: Paminsa, pose, pose_dot, tau_a) -> np.ndarray:
+    """Platform accelerations p̈ (4,) (m/s², rad/s²) of the equations of motion in the pose,
+    M_p p̈ = J_aᵀ τ_a − h_p, at pose (4,) (m, rad) and rates (4,) (m/s, rad/s) under efforts
+    τ_a (4,) (N·m, N): the right-hand side of the pose integrator."""
+    pose, pose_dot = as_single(pose, "pose"), as_single(pose_dot, "pose_dot")
+    tau = _check_efforts(tau_a, 0.0)
+    dyn = _PoseDynamics(robot, robot.workspace())
+    y = np.concatenate([pose, pose_dot, [0.0]])
+    dyn.start(y)
+    m, d = robot.model, dyn.ws.data
+    _kernel.pose_stage(dyn.par, dyn.qmap, dyn.mpairs, pin.crba(m, d, dyn.q), pin.rnea(m, d, dyn.q, dyn.v, dyn.a0),
+                       tau, np.zeros(4), y, 4, 0.0, dyn.work, dyn.rk, dyn.rec)
+    return dyn.rk[2, 4:8].copy()

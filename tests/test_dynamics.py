@@ -185,13 +185,14 @@ def test_inverse_dynamics_bad_input(robot):
 
 
 def test_baumgarte_pulls_the_closures_back(robot, traj):
-    """From a velocity that violates the closures (J v ≠ 0), the loops open linearly without
-    stabilisation; Baumgarte terms (k_p, k_d) bring the residual back down."""
+    """From a velocity that violates the closures (J v ≠ 0), the loops of the KKT integrator open
+    linearly without stabilisation; Baumgarte terms (k_p, k_d) bring the residual back down (the
+    pose integrator refuses such a state, tests/test_simulation.py)."""
     q0, v0, _ = robot.state(traj.pose[0])
     v_bad = v0.copy()
     v_bad[robot.passive_v[0]] += 1e-2  # rad/s on one passive joint
     hold = robot.static_torques(traj.pose[0])
-    free = pp.simulate(robot, lambda t, s: hold, (q0, v_bad), 0.2, 1e-3)
-    stab = pp.simulate(robot, lambda t, s: hold, (q0, v_bad), 0.2, 1e-3, baumgarte=(1e4, 200.0))
+    free = pp.simulate(robot, lambda t, s: hold, (q0, v_bad), 0.2, 1e-3, integrator="kkt")
+    stab = pp.simulate(robot, lambda t, s: hold, (q0, v_bad), 0.2, 1e-3, baumgarte=(1e4, 200.0), integrator="kkt")
     assert free.closure_residual[-1] > 1e-5
     assert stab.closure_residual[-1] < 1e-6 * free.closure_residual[-1]
