@@ -2,7 +2,12 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
+
 import numpy as np
+
+from .exceptions import PaminsaError
 
 
 def as_batch(value, name: str = "pose", width: int = 4) -> tuple[np.ndarray, bool]:
@@ -38,6 +43,24 @@ def as_single(value, name: str = "pose") -> np.ndarray:
     return arr[0]
 
 
+_ZEROS = np.zeros(4)
+_ZEROS.flags.writeable = False
+
+
+def one_sample(value, *, rate: bool = False) -> np.ndarray | None:
+    """``value`` as one sample of shape (4,) (floats, not copied when already so), or None
+    where it is not (a batch, another shape, not numeric): the cheap check of the single-sample
+    paths, whose kernel then refuses non-finite values. With ``rate``, None and 0 mean zeros
+    (as in :func:`broadcast_rates`)."""
+    if rate and (value is None or (np.isscalar(value) and value == 0)):
+        return _ZEROS
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        return None
+    return arr if arr.shape == (4,) else None
+
+
 def like_input(result: np.ndarray, single: bool) -> np.ndarray:
     """Undo :func:`as_batch`'s leading axis for a single sample."""
     return result[0] if single else result
@@ -52,3 +75,19 @@ def broadcast_rates(rate, n: int, name: str, single: bool) -> np.ndarray:
         raise ValueError(f"{name} must have the shape of the pose ({'(4,)' if single else f'({n}, 4)'}), "
                          f"got {np.shape(rate)}")
     return arr
+
+
+@contextmanager
+def worded_for(single: bool) -> Iterator[None]:
+    """Word the package's errors for the caller's input: a single sample has no sample index.
+
+    The computational functions always name the sample of a batch (``" (sample i)"``); a public
+    function given one pose wraps its work in ``with worded_for(single):`` so that the message
+    of an error about sample 0 drops the index. The exception and its attributes are kept.
+    """
+    try:
+        yield
+    except PaminsaError as exc:
+        if single and exc.args and isinstance(exc.args[0], str):
+            exc.args = (exc.args[0].replace(" (sample 0)", ""), *exc.args[1:])
+        raise

@@ -54,12 +54,14 @@ NF = 13
 #: the parameter vector (:func:`parameter_vector`)
 _R, _L5, _L8, _L4, _K, _L2, _LO, _HI, _MIN_X1 = range(9)
 _E, _GAMMA, _BOFF = 9, 15, 18  # e_k (3 × 2), γ_k (3), β_off,k (3)
-NPAR = 21
-#: status bits, OR-ed over the samples
-NONFINITE, ON_AXIS, UNASSEMBLED, ILL_CONDITIONED = 1, 2, 4, 8
+NOMINAL_SIGN = 21  # sign det ∂(θ1, θ2, θ3)/∂(x, y, θ) at H0 (geometry.nominal_sign), set by the caller
+NPAR = 22
+#: status bits, OR-ed over the samples; the last two are conservative (the caller checks exactly)
+NONFINITE, ON_AXIS, UNASSEMBLED, ILL_CONDITIONED, OTHER_MODE = 1, 2, 4, 8, 16
+_SURE_MODE = 1e8  # below this bound on the condition number, the sign of the kernel's determinant is sure
 NSOURCES = 14  # per leg (β, X4, φ, ψ), then θ and Z (loop_rates.SOURCES)
 _MAP_TERMS = 2  # sources per tree joint, at most (tree_map)
-_MAP_OFFSET, _MAP_WRAP = 2 * _MAP_TERMS, 2 * _MAP_TERMS + 1
+_MAP_OFFSET, _MAP_WRAP, _MAP_ACTUATOR = 2 * _MAP_TERMS, 2 * _MAP_TERMS + 1, 2 * _MAP_TERMS + 2
 ACTUATED_SOURCES = (0, 4, 8, 13)  # β_1, β_2, β_3, Z
 
 
@@ -69,7 +71,8 @@ def parameter_vector(R_pl, l_B5, l_B8, l_B4, k, l_B2, rho_lo, rho_hi, min_x1, e,
     par[:_E] = R_pl, l_B5, l_B8, l_B4, k, l_B2, rho_lo, rho_hi, min_x1
     par[_E:_GAMMA] = np.asarray(e, float).ravel()
     par[_GAMMA:_BOFF] = gamma
-    par[_BOFF:] = beta_off
+    par[_BOFF:NOMINAL_SIGN] = beta_off
+    par[NOMINAL_SIGN] = 0.0
     return par
 
 
@@ -175,8 +178,22 @@ def _sample(par, p, pd, pdd, legs, grad, acc, rates):
 
 
 @_jit
+def _checks(par, grad, max_cond):
+    """The status bits of A = ∂(θ1, θ2, θ3)/∂(x, y, θ) (rows β_k of grad): ILL_CONDITIONED where
+    ‖A‖_F ‖A⁻¹‖_F (≥ cond₂ A, ≤ 3 cond₂ A) exceeds ``max_cond``, OTHER_MODE where sign det A is
+    not the nominal one or is not sure."""
+    bound, det = _condition_bound(grad)
+    status = 0
+    if not bound <= max_cond:
+        status |= ILL_CONDITIONED
+    if not (bound <= _SURE_MODE and (det > 0) == (par[NOMINAL_SIGN] > 0)):
+        status |= OTHER_MODE
+    return status
+
+
+@_jit
 def _condition_bound(grad):
-    """‖A‖_F ‖A⁻¹‖_F of A = ∂(θ1, θ2, θ3)/∂(x, y, θ) (rows β_k of grad): ≥ cond₂ A, ≤ 3 cond₂ A."""
+    """(‖A‖_F ‖A⁻¹‖_F, det A) of A = ∂(θ1, θ2, θ3)/∂(x, y, θ) (rows β_k of grad)."""
     a = np.empty((3, 3))
     for i in range(3):
         for j in range(3):
@@ -189,7 +206,7 @@ def _condition_bound(grad):
     adj2 += (a[0, 2] * a[2, 1] - a[0, 1] * a[2, 2]) ** 2 + (a[0, 0] * a[2, 2] - a[0, 2] * a[2, 0]) ** 2
     adj2 += (a[0, 1] * a[2, 0] - a[0, 0] * a[2, 1]) ** 2 + (a[0, 1] * a[1, 2] - a[0, 2] * a[1, 1]) ** 2
     adj2 += (a[0, 2] * a[1, 0] - a[0, 0] * a[1, 2]) ** 2 + (a[0, 0] * a[1, 1] - a[0, 1] * a[1, 0]) ** 2
-    return math.sqrt((a**2).sum() * adj2) / abs(det)
+    return math.sqrt((a**2).sum() * adj2) / abs(det), det
 
 
 # ----------------------------------------------------------------- batches
@@ -199,8 +216,7 @@ def closed_forms(par, poses, pose_dot, pose_ddot, rates, max_cond):
 
     Returns ``(status, legs (N, 3, NF), Z (N,) m, grad (N, 14, 4), acc (N, 14))``; grad and acc
     (∂s/∂p and s̈ of the sources) only with ``rates`` (else empty), which also flags
-    :data:`ILL_CONDITIONED` where the horizontal block of J_a may have a condition number above
-    ``max_cond`` (a bound between cond₂ and 3 cond₂ exceeds it). ``status`` ORs the samples' bits.
+    :data:`ILL_CONDITIONED` and :data:`OTHER_MODE` (:func:`_checks`). ``status`` ORs the samples' bits.
     """
     n = poses.shape[0]
     legs, Z = np.empty((n, 3, NF)), np.empty(n)
@@ -212,22 +228,22 @@ def closed_forms(par, poses, pose_dot, pose_ddot, rates, max_cond):
         gi, ai = (grad[i], acc[i]) if rates else (g0, a0)
         status |= _sample(par, poses[i], pose_dot[i], pose_ddot[i], legs[i], gi, ai, rates)
         Z[i] = (poses[i, 3] + par[_L5]) / par[_K] + par[_L2]
-        if rates and max_cond < np.inf and not _condition_bound(gi) <= max_cond:
-            status |= ILL_CONDITIONED
+        if rates:
+            status |= _checks(par, gi, max_cond)
     return status, legs, Z, grad, acc
 
 
 @_jit
-def _tree_sample(qmap, p, pd, legs, Z, grad, acc, q, v, a):
-    """q = C s + offset (wrapped where flagged), v = C ṡ, a = C s̈ of one sample from its closed
-    forms (legs (3, NF), Z m, grad (14, 4), acc (14,)), C etc. packed in ``qmap`` (:func:`tree_map`):
-    q, v, a (nv,) written."""
-    s, sd = np.empty(NSOURCES), np.empty(NSOURCES)
+def _tree_sample(qmap, p, pd, legs, Z, grad, acc, q, v, a, rates):
+    """q = C s + offset (wrapped where flagged) and, with ``rates``, v = C ṡ, a = C s̈ of one
+    sample from its closed forms (legs (3, NF), Z m, grad (14, 4), acc (14,)), C etc. packed in
+    ``qmap`` (:func:`tree_map`): q, v, a (nv,) written."""
+    s, sd = np.empty(NSOURCES), np.zeros(NSOURCES)
     for leg in range(3):
         s[4 * leg], s[4 * leg + 1] = legs[leg, BETA], legs[leg, X4]
         s[4 * leg + 2], s[4 * leg + 3] = legs[leg, PHI], legs[leg, PSI]
     s[12], s[13] = p[2], Z
-    for src in range(NSOURCES):
+    for src in range(NSOURCES if rates else 0):
         x = 0.0
         for j in range(4):
             x += grad[src, j] * pd[j]
@@ -239,11 +255,13 @@ def _tree_sample(qmap, p, pd, legs, Z, grad, acc, q, v, a):
             if src >= 0:
                 c = qmap[row, 2 * e + 1]
                 qs += c * s[src]
-                vs += c * sd[src]
-                as_ += c * acc[src]
+                if rates:
+                    vs += c * sd[src]
+                    as_ += c * acc[src]
         qs += qmap[row, _MAP_OFFSET]
         q[row] = _wrap(qs) if qmap[row, _MAP_WRAP] != 0.0 else qs
-        v[row], a[row] = vs, as_
+        if rates:
+            v[row], a[row] = vs, as_
 
 
 @_jit
@@ -252,44 +270,73 @@ def tree_states(par, max_cond, qmap, poses, pose_dot, pose_ddot):
     v = C ṡ, a = C s̈ with the source map C (nv, 14) of ``loop_rates`` (packed in ``qmap``,
     :func:`tree_map`).
 
-    Returns ``(status, legs, Z, grad, acc, q, v, a)`` (:func:`closed_forms`; q, v, a (N, nv)).
+    Returns ``(status, legs, Z, grad, acc, q, v, a, E)`` (:func:`closed_forms`; q, v, a (N, nv);
+    E = ∂q/∂q_a (N, nv, 4), :func:`_maps`).
     """
     n, nv = poses.shape[0], qmap.shape[0]
     status, legs, Z, grad, acc = closed_forms(par, poses, pose_dot, pose_ddot, True, max_cond)
     q, v, a = np.empty((n, nv)), np.empty((n, nv)), np.empty((n, nv))
+    E, K = np.empty((n, nv, 4)), np.empty((nv, 4))
     for i in range(n):
-        _tree_sample(qmap, poses[i], pose_dot[i], legs[i], Z[i], grad[i], acc[i], q[i], v[i], a[i])
-    return status, legs, Z, grad, acc, q, v, a
+        _tree_sample(qmap, poses[i], pose_dot[i], legs[i], Z[i], grad[i], acc[i], q[i], v[i], a[i], True)
+        _maps(qmap, grad[i], K, E[i])
+    return status, legs, Z, grad, acc, q, v, a, E
+
+
+@_jit
+def configurations(par, qmap, poses):
+    """Tree configurations (N, nv) of N poses (N, 4), without rates: ``(status, legs, q)``."""
+    n, nv = poses.shape[0], qmap.shape[0]
+    status, legs, Z, grad, acc = closed_forms(par, poses, poses, poses, False, np.inf)
+    q = np.empty((n, nv))
+    g0, a0, v0 = np.empty((NSOURCES, 4)), np.empty(NSOURCES), np.empty(nv)
+    for i in range(n):
+        _tree_sample(qmap, poses[i], poses[i], legs[i], Z[i], g0, a0, q[i], v0, v0, False)
+    return status, legs, q
 
 
 # one sample's buffers, packed in one array ``work`` (fewer arguments: a cheaper call)
 _W_GRAD, _W_ACC, _W_Q = 3 * NF, 3 * NF + 4 * NSOURCES, 3 * NF + 5 * NSOURCES
+_SMALL = 48  # scratch of the pose dynamics (M_p, its Cholesky factor, four 4-vectors)
 
 
-_SMALL = 96  # scratch of the pose dynamics beyond K and M K (nv, 4) each
+@_jit
+def _offsets(nv):
+    """Offsets in a one-sample buffer of q, v, a (nv,), tau (4,), K, E, M K (nv × 4) and the scratch."""
+    q = _W_Q
+    tau = q + 3 * nv
+    K = tau + 4
+    return q, q + nv, q + 2 * nv, tau, K, K + 4 * nv, K + 8 * nv, K + 12 * nv
 
 
 def work_size(nv: int) -> int:
     """Length of a one-sample buffer of :func:`sample_state` (and :func:`pose_stage`'s scratch)
     for a tree of nv joints."""
-    return _W_Q + 11 * nv + 4 + _SMALL
+    return _offsets(nv)[-1] + _SMALL
+
+
+def work_slices(nv: int) -> dict[str, tuple[slice, tuple[int, ...]]]:
+    """Where a one-sample buffer holds legs (3, NF), grad (14, 4), acc (14,), q, v, a (nv,),
+    tau (4,), K = ∂q/∂p and E = ∂q/∂q_a (nv, 4): name → (slice, shape)."""
+    q, v, a, tau, K, E, _, _ = _offsets(nv)
+    return {"legs": (slice(0, _W_GRAD), (3, NF)), "grad": (slice(_W_GRAD, _W_ACC), (NSOURCES, 4)),
+            "acc": (slice(_W_ACC, q), (NSOURCES,)), "q": (slice(q, v), (nv,)), "v": (slice(v, a), (nv,)),
+            "a": (slice(a, tau), (nv,)), "tau": (slice(tau, K), (4,)), "K": (slice(K, E), (nv, 4)),
+            "E": (slice(E, E + 4 * nv), (nv, 4))}
 
 
 def work_views(work: np.ndarray, nv: int) -> dict[str, np.ndarray]:
-    """Named views into a one-sample buffer: legs (3, NF), grad (14, 4), acc (14,), q, v, a
-    (nv,) and tau (4,)."""
-    q = _W_Q
-    return {"legs": work[:_W_GRAD].reshape(3, NF), "grad": work[_W_GRAD:_W_ACC].reshape(NSOURCES, 4),
-            "acc": work[_W_ACC:q], "q": work[q:q + nv], "v": work[q + nv:q + 2 * nv],
-            "a": work[q + 2 * nv:q + 3 * nv], "tau": work[q + 3 * nv:q + 3 * nv + 4]}
+    """Named views into a one-sample buffer (:func:`work_slices`)."""
+    return {name: work[where].reshape(shape) for name, (where, shape) in work_slices(nv).items()}
 
 
-def tree_map(C, offset, wrapped) -> np.ndarray:
-    """The source map C (nv, 14) (at most two sources per joint), the offsets (nv,) and wrap flags
-    (nv,) of the tree configuration packed as one (nv, 6) array: per joint (source, coefficient)
-    twice (source −1: none, in increasing source order), offset, wrap flag."""
+def tree_map(C, offset, wrapped, actuated) -> np.ndarray:
+    """The source map C (nv, 14) (at most two sources per joint), the offsets (nv,), wrap flags
+    (nv,) and actuated joints (4 indices) of the tree packed as one (nv, 7) array: per joint
+    (source, coefficient) twice (source −1: none, in increasing source order), offset, wrap
+    flag, actuator number (−1: passive)."""
     C = np.asarray(C, dtype=float)
-    out = np.zeros((C.shape[0], _MAP_WRAP + 1))
+    out = np.zeros((C.shape[0], _MAP_ACTUATOR + 1))
     out[:, :_MAP_OFFSET:2] = -1
     for row in range(C.shape[0]):
         nz = np.flatnonzero(C[row])
@@ -298,24 +345,79 @@ def tree_map(C, offset, wrapped) -> np.ndarray:
         for e, src in enumerate(nz):
             out[row, 2 * e], out[row, 2 * e + 1] = src, C[row, src]
     out[:, _MAP_OFFSET], out[:, _MAP_WRAP] = offset, np.asarray(wrapped, float)
+    out[:, _MAP_ACTUATOR] = -1
+    out[np.asarray(actuated), _MAP_ACTUATOR] = np.arange(len(actuated))
     return out
 
 
 @_jit
-def sample_state(par, max_cond, qmap, p, pd, pdd, work):
+def _inverse3(grad, inv):
+    """inv (3, 3) = A⁻¹ of A = ∂(θ1, θ2, θ3)/∂(x, y, θ) (rows β_k of grad), by its adjugate."""
+    a = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            a[i, j] = grad[4 * i, j]
+    for i in range(3):
+        for j in range(3):
+            i1, i2, j1, j2 = (j + 1) % 3, (j + 2) % 3, (i + 1) % 3, (i + 2) % 3
+            inv[i, j] = a[i1, j1] * a[i2, j2] - a[i1, j2] * a[i2, j1]
+    det = a[0, 0] * inv[0, 0] + a[0, 1] * inv[1, 0] + a[0, 2] * inv[2, 0]
+    for i in range(3):
+        for j in range(3):
+            inv[i, j] /= det
+
+
+@_jit
+def _maps(qmap, grad, K, E):
+    """K = C grad = ∂q/∂p and E = K J_a⁻¹ = ∂q/∂q_a (nv, 4) of one sample, E exactly the identity
+    on the actuated joints (J_a block-diagonal: the horizontal 3×3 block and 1/k)."""
+    inv = np.empty((3, 3))
+    _inverse3(grad, inv)
+    for row in range(qmap.shape[0]):
+        for j in range(4):
+            K[row, j] = 0.0
+        for e in range(_MAP_TERMS):
+            src = int(qmap[row, 2 * e])
+            if src >= 0:
+                for j in range(4):
+                    K[row, j] += qmap[row, 2 * e + 1] * grad[src, j]
+        act = int(qmap[row, _MAP_ACTUATOR])
+        for j in range(3):
+            x = 0.0
+            for r in range(3):
+                x += K[row, r] * inv[r, j]
+            E[row, j] = x if act < 0 else (1.0 if act == j else 0.0)
+        E[row, 3] = K[row, 3] / grad[13, 3] if act < 0 else (1.0 if act == 3 else 0.0)
+
+
+@_jit
+def sample_state(par, max_cond, qmap, p, pd, pdd, work, with_map):
     """:func:`tree_states` of one sample (p, ṗ, p̈ (4,)) into the buffer ``work``
-    (:func:`work_views`; qmap from :func:`tree_map`). Returns the status bits."""
+    (:func:`work_views`; qmap from :func:`tree_map`), with ``with_map`` also K and E.
+    Returns the status bits."""
     nv = qmap.shape[0]
     legs = work[:_W_GRAD].reshape((3, NF))
     grad = work[_W_GRAD:_W_ACC].reshape((NSOURCES, 4))
     acc = work[_W_ACC:_W_Q]
-    status = _sample(par, p, pd, pdd, legs, grad, acc, True)
-    if max_cond < np.inf and not _condition_bound(grad) <= max_cond:
-        status |= ILL_CONDITIONED
-    q0 = _W_Q
+    status = _sample(par, p, pd, pdd, legs, grad, acc, True) | _checks(par, grad, max_cond)
+    oq, ov, oa, _, oK, oE, _, _ = _offsets(nv)
     _tree_sample(qmap, p, pd, legs, (p[3] + par[_L5]) / par[_K] + par[_L2], grad, acc,
-                 work[q0:q0 + nv], work[q0 + nv:q0 + 2 * nv], work[q0 + 2 * nv:q0 + 3 * nv])
+                 work[oq:ov], work[ov:oa], work[oa:oa + nv], True)
+    if with_map:
+        _maps(qmap, grad, work[oK:oE].reshape((nv, 4)), work[oE:oE + 4 * nv].reshape((nv, 4)))
     return status
+
+
+@_jit
+def project(E, b):
+    """τ_a = Eᵀ b (N, 4) for maps E (N, nv, 4) and tree efforts b (N, nv)."""
+    n, nv = b.shape
+    tau = np.zeros((n, 4))
+    for i in range(n):
+        for r in range(nv):
+            for j in range(4):
+                tau[i, j] += E[i, r, j] * b[i, r]
+    return tau
 
 
 @_jit
@@ -423,11 +525,11 @@ def _pose_dynamics(qmap, mpairs, work, M, h, tau_ff, y, state, deriv):
     """
     nv = qmap.shape[0]
     grad = work[_W_GRAD:_W_ACC].reshape((NSOURCES, 4))
-    o = _W_Q + 3 * nv
-    tau = work[o:o + 4]
-    K = work[o + 4:o + 4 + 4 * nv].reshape((nv, 4))
-    MK = work[o + 4 + 4 * nv:o + 4 + 8 * nv].reshape((nv, 4))
-    small = work[o + 4 + 8 * nv:]
+    _, _, _, otau, oK, _, oMK, osmall = _offsets(nv)
+    tau = work[otau:oK]
+    K = work[oK:oK + 4 * nv].reshape((nv, 4))
+    MK = work[oMK:osmall].reshape((nv, 4))
+    small = work[osmall:]
     Mp, L = small[:16].reshape((4, 4)), small[16:32].reshape((4, 4))
     rhs, z, u, w = small[32:36], small[36:40], small[40:44], small[44:48]
     pose_dot = state[4:8]
@@ -542,13 +644,14 @@ def pose_stage(par, qmap, mpairs, M, h, tau_ff, cmd, y, stage, dt, work, rk, rec
     T = _pose_dynamics(qmap, mpairs, work, M, h, tau_ff, cmd, rk[0], k)
     if stage == 0 or stage == 4:
         nv = qmap.shape[0]
-        rec[:4] = work[_W_Q + 3 * nv:_W_Q + 3 * nv + 4]
+        otau = _offsets(nv)[3]
+        rec[:4] = work[otau:otau + 4]
         rec[4] = T
     if stage == 4:
         return 0
     rk4_update(y, k, stage, dt, rk)
     x = rk[0]
-    return sample_state(par, np.inf, qmap, x[:4], x[4:8], rk[3, :4], work)
+    return sample_state(par, np.inf, qmap, x[:4], x[4:8], rk[3, :4], work, False)
 
 
 @_jit

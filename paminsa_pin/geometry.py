@@ -16,13 +16,18 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _kernel
-from ._arrays import as_batch, like_input
-from .exceptions import SingularityError, WorkspaceError
+from ._arrays import as_batch, like_input, one_sample, worded_for
+from .exceptions import SingularityError, WorkingModeError, WorkspaceError
 from .parameters import PaminsaParameters
 
 BETA_OFF = np.array([np.pi / 6, 5 * np.pi / 6, 3 * np.pi / 2])  # β_k = θ_k + β_off,k
 GAMMA = np.array([7 * np.pi / 6, -np.pi / 6, np.pi / 2])  # platform attachment angles γ_k
 MIN_AXIS_DISTANCE = 1e-6  # m: below this X1, θ_k is undefined (P5 on the actuator axis)
+#: the nominal pose H0 (x, y, θ, z) of the specification, m and rad
+NOMINAL_POSE = np.array([0.0, 0.0, 0.0, -0.3])
+NOMINAL_POSE.flags.writeable = False
+#: the working modes a pose may be in: the nominal one (that of H0), or any
+WORKING_MODES = ("nominal", "any")
 #: the regular test region of the specification §1: (low, high) of x, y (m), θ (rad), z (m)
 REGULAR_REGION = ((-0.15, 0.15), (-0.15, 0.15), (-np.pi / 3, np.pi / 3), (-0.7, -0.2))
 
@@ -61,13 +66,12 @@ class LegGeometry:
 
 
 _RHO_MARGIN = 1e-9  # relative: keeps t = sqrt(l_B8² − a²) away from the flat (singular) pantograph
-
-
 _PAR_CACHE: dict[int, tuple[PaminsaParameters, np.ndarray]] = {}
 
 
 def kernel_parameters(params: PaminsaParameters) -> np.ndarray:
-    """The parameter vector of :mod:`paminsa_pin._kernel` for ``params`` (built once per set)."""
+    """The parameter vector of :mod:`paminsa_pin._kernel` for ``params`` (built once per set),
+    with the nominal working mode's sign (:func:`nominal_sign`)."""
     hit = _PAR_CACHE.get(id(params))
     if hit is not None and hit[0] is params:
         return hit[1]
@@ -78,6 +82,7 @@ def kernel_parameters(params: PaminsaParameters) -> np.ndarray:
     if len(_PAR_CACHE) >= 64:
         _PAR_CACHE.clear()
     _PAR_CACHE[id(params)] = (params, par)
+    par[_kernel.NOMINAL_SIGN] = working_mode_sign(params, NOMINAL_POSE[None])[0]
     return par
 
 
@@ -103,89 +108,88 @@ def assembles(params: PaminsaParameters, rho: np.ndarray) -> np.ndarray:
     return (rho > lo * (1 + _RHO_MARGIN)) & (rho < hi * (1 - _RHO_MARGIN))
 
 
-def _check_workspace(params: PaminsaParameters, rho: np.ndarray, single: bool) -> None:
+def _check_workspace(params: PaminsaParameters, rho: np.ndarray) -> None:
     lo, hi = params.rho_range
     bad = ~assembles(params, rho)
     if bad.any():
         i, leg = np.argwhere(bad)[0]
         r = rho[i, leg]
         how = f"over-stretched by {r - hi:.6g} m" if r >= hi * (1 - _RHO_MARGIN) else f"folded by {lo - r:.6g} m"
-        where = "" if single else f" (sample {i})"
         raise WorkspaceError(
-            f"pose outside the workspace{where}: leg {leg + 1} cannot assemble, "
+            f"pose outside the workspace (sample {i}): leg {leg + 1} cannot assemble, "
             f"|P8P5| = {r:.6g} m is outside the admissible interval [{lo:.6g}, {hi:.6g}] m ({how})",
             leg=int(leg) + 1,
             index=int(i),
         )
 
 
-def check_legs(params: PaminsaParameters, legs: np.ndarray, status: int, single: bool = False) -> None:
+def check_legs(params: PaminsaParameters, legs: np.ndarray, status: int) -> None:
     """Raise for the kernel's flagged poses: :class:`SingularityError` where a point P5 is on its
     actuator axis, else :class:`WorkspaceError` where a pantograph cannot assemble.
 
-    ``legs`` (N, 3, NF) and ``status`` are :func:`paminsa_pin._kernel.closed_forms` outputs;
-    ``single`` words the errors for one pose (no sample index).
+    ``legs`` (N, 3, NF) and ``status`` are :func:`paminsa_pin._kernel.closed_forms` outputs.
     """
     if status & _kernel.ON_AXIS:
         X1 = legs[..., _kernel.X1]
         i, leg = np.argwhere(~(X1 >= MIN_AXIS_DISTANCE))[0]
-        where = "" if single else f" (sample {i})"
         raise SingularityError(
-            f"singular pose{where}: P5 of leg {leg + 1} is {X1[i, leg]:.3g} m from the actuator "
+            f"singular pose (sample {i}): P5 of leg {leg + 1} is {X1[i, leg]:.3g} m from the actuator "
             f"axis, θ{leg + 1} is undefined (condition number inf)",
             index=int(i),
         )
     if status & _kernel.UNASSEMBLED:
-        _check_workspace(params, legs[..., _kernel.RHO], single)
+        _check_workspace(params, legs[..., _kernel.RHO])
 
 
-def closed_forms(params: PaminsaParameters, poses: np.ndarray, pose_dot=None, pose_ddot=None, *,
-                 single: bool = False, max_condition: float = np.inf):
-    """The kernel's closed forms of checked poses (N, 4) and rates (N, 4), errors raised.
-
-    Returns ``(status, legs, Z, grad, acc)`` of :func:`paminsa_pin._kernel.closed_forms`; with
-    rates (both given) grad and acc are filled and ``status`` may carry the ILL_CONDITIONED bit
-    (cond ≤ ``max_condition`` is certain where it does not).
-    """
+def closed_forms(params: PaminsaParameters, poses: np.ndarray, pose_dot=None, pose_ddot=None):
+    """The kernel's closed forms of checked poses (N, 4) and, if given, rates (N, 4), errors
+    raised (:func:`check_legs`): ``(status, legs, Z, grad, acc)`` of
+    :func:`paminsa_pin._kernel.closed_forms`, grad and acc filled only with the rates."""
     rates = pose_dot is not None
-    zeros = poses if not rates else None
-    out = _kernel.closed_forms(kernel_parameters(params), poses, pose_dot if rates else zeros,
-                               pose_ddot if rates else zeros, rates, max_condition)
-    check_legs(params, out[1], out[0], single)
+    out = _kernel.closed_forms(kernel_parameters(params), poses, pose_dot if rates else poses,
+                               pose_ddot if rates else poses, rates, np.inf)
+    check_legs(params, out[1], out[0])
     return out
 
 
-def _leg_geometry(legs: np.ndarray, Z: np.ndarray) -> LegGeometry:
-    f = _kernel
-    return LegGeometry(*(legs[..., i] for i in (f.BETA, f.THETA, f.X1, f.X4, f.Z5, f.R9, f.H9, f.PHI, f.PSI)), Z)
-
-
-def leg_geometry(params: PaminsaParameters, poses: np.ndarray, *, single: bool = False) -> LegGeometry:
+def leg_geometry(params: PaminsaParameters, poses: np.ndarray) -> LegGeometry:
     """In-plane geometry of every leg (specification §4) for poses of shape (N, 4).
 
     Raises :class:`WorkspaceError` where a pantograph cannot assemble and
     :class:`SingularityError` where a point P5 is on its actuator axis.
     """
-    _, legs, Z, _, _ = closed_forms(params, poses, single=single)
-    return _leg_geometry(legs, Z)
+    _, legs, Z, _, _ = closed_forms(params, poses)
+    f = _kernel
+    return LegGeometry(*(legs[..., i] for i in (f.BETA, f.THETA, f.X1, f.X4, f.Z5, f.R9, f.H9, f.PHI, f.PSI)), Z)
 
 
-def inverse_geometry(params: PaminsaParameters, pose) -> np.ndarray:
+def inverse_geometry(params: PaminsaParameters, pose, *, working_mode: str = "nominal") -> np.ndarray:
     """Inverse geometric model (specification §4): pose (x, y, θ, z) → q_a = (θ1, θ2, θ3, Z).
 
     Parameters
     ----------
     pose : array_like, shape (4,) or (N, 4)
         Platform pose, (m, m, rad, m).
+    working_mode : {"nominal", "any"}
+        Refuse poses outside the nominal working mode (:class:`~paminsa_pin.WorkingModeError`),
+        or answer for any pose that assembles.
 
     Returns
     -------
     numpy.ndarray, shape (4,) or (N, 4)
         Actuated coordinates (rad, rad, rad, m).
     """
+    p = one_sample(pose)
+    if p is not None and working_mode in WORKING_MODES:  # one pose: the kernel's flags, no numpy checks
+        zeros = np.zeros((1, 4))
+        status, legs, Z, _, _ = _kernel.closed_forms(kernel_parameters(params), p[None], zeros, zeros, True, np.inf)
+        if not status & ~(_kernel.ILL_CONDITIONED | (_kernel.OTHER_MODE if working_mode == "any" else 0)):
+            return np.append(legs[0, :, _kernel.THETA], Z[0])
     poses, single = as_batch(pose, "pose")
-    _, legs, Z, _, _ = closed_forms(params, poses, single=single)
-    return like_input(np.column_stack([legs[..., _kernel.THETA], Z]), single)
+    with worded_for(single):
+        g = leg_geometry(params, poses)
+        check_nominal(params, poses, working_mode=working_mode)
+    return like_input(np.column_stack([g.theta, g.Z]), single)
 
 
 def actuation_jacobian(params: PaminsaParameters, poses: np.ndarray) -> np.ndarray:
@@ -269,7 +273,7 @@ def valid_modes(params: PaminsaParameters, q_a: np.ndarray, modes: np.ndarray) -
 
 
 def actuation_rates(
-    params: PaminsaParameters, poses: np.ndarray, pose_dot: np.ndarray, pose_ddot: np.ndarray, *, single: bool = False
+    params: PaminsaParameters, poses: np.ndarray, pose_dot: np.ndarray, pose_ddot: np.ndarray
 ):
     """Closed-form actuated rates from platform rates, all arrays (N, 4).
 
@@ -277,7 +281,7 @@ def actuation_rates(
     (rad, rad/s, rad/s²; m, m/s, m/s²): q̇_a = J_a ṗ and q̈_a = J_a p̈ + J̇_a ṗ, written out
     from θ_k = atan2(d_y, d_x) − β_off,k with d = P5_k,xy − e_k (the polar rates of d).
     """
-    _, legs, Z, _, _ = closed_forms(params, poses, pose_dot, pose_ddot, single=single)
+    _, legs, Z, _, _ = closed_forms(params, poses, pose_dot, pose_ddot)
     k = params.k
     q_a = np.column_stack([legs[..., _kernel.THETA], Z])
     q_a_dot = np.column_stack([legs[..., _kernel.BETA_DOT], pose_dot[:, 3] / k])
@@ -286,17 +290,23 @@ def actuation_rates(
 
 
 def regular_mask(params: PaminsaParameters, poses: np.ndarray, max_condition: float,
-                 J_a: np.ndarray | None = None) -> np.ndarray:
+                 J_a: np.ndarray | None = None, *, working_mode: str = "nominal") -> np.ndarray:
     """Which poses (N, 4) are assemblable and regular, without raising: bool (N,).
 
     A pose is kept where every pantograph assembles (:func:`assembles`), every P5 is off its
-    actuator axis, and cond(∂(θ1,θ2,θ3)/∂(x,y,θ)) ≤ ``max_condition``. ``J_a`` is the poses'
-    :func:`actuation_jacobian` if already computed.
+    actuator axis, cond(∂(θ1,θ2,θ3)/∂(x,y,θ)) ≤ ``max_condition`` and, unless ``working_mode``
+    is ``"any"``, the pose is in the nominal working mode (:func:`working_mode_mask`). ``J_a``
+    is the poses' :func:`actuation_jacobian` if already computed.
     """
+    check_working_mode_name(working_mode)
+    if J_a is None:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            J_a = actuation_jacobian(params, poses)
     poses = np.ascontiguousarray(poses, dtype=float)
     legs = _kernel.closed_forms(kernel_parameters(params), poses, poses, poses, False, np.inf)[1]
     ok = ((legs[..., _kernel.X1] >= MIN_AXIS_DISTANCE) & assembles(params, legs[..., _kernel.RHO])).all(axis=1)
-    return ok & (actuation_condition(params, poses, J_a) <= max_condition)
+    ok &= actuation_condition(params, poses, J_a) <= max_condition
+    return ok & working_mode_mask(params, poses, J_a) if working_mode == "nominal" else ok
 
 
 def actuation_condition(params: PaminsaParameters, poses: np.ndarray, J_a: np.ndarray | None = None) -> np.ndarray:
@@ -330,3 +340,61 @@ def regular_region_poses(params: PaminsaParameters, n: int, seed: int = 0, max_c
         draws = lo + (hi - lo) * rng.random((2 * n, 4))
         poses = np.vstack([poses, draws[regular_mask(params, draws, max_condition)]])
     return poses[:n]
+
+
+# ---------------------------------------------------------------------------- working modes
+def check_working_mode_name(working_mode: str) -> None:
+    """Raise ``ValueError`` unless ``working_mode`` is one of :data:`WORKING_MODES`."""
+    if working_mode not in WORKING_MODES:
+        raise ValueError(f"working_mode must be one of {WORKING_MODES}, got {working_mode!r}")
+
+
+def working_mode_sign(params: PaminsaParameters, poses: np.ndarray, J_a: np.ndarray | None = None) -> np.ndarray:
+    """sign det ∂(θ1, θ2, θ3)/∂(x, y, θ) of each pose (N, 4): (N,) of +1, −1 (0 where undefined).
+
+    The determinant vanishes on the type-II (parallel) singularities only, so its sign labels the
+    working mode of a pose (the pantographs taken in the lower assembly mode of the closed-form
+    IGM). ``J_a`` is :func:`actuation_jacobian` of the poses if already at hand.
+    """
+    if J_a is None:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            J_a = actuation_jacobian(params, poses)
+    finite = np.isfinite(J_a).all(axis=(1, 2))
+    sign = np.zeros(poses.shape[0])
+    sign[finite] = np.sign(np.linalg.det(J_a[finite, :3, :3]))
+    return sign
+
+
+def nominal_sign(params: PaminsaParameters) -> float:
+    """The sign of the working-mode determinant at H0 (:data:`NOMINAL_POSE`): the nominal mode."""
+    return float(kernel_parameters(params)[_kernel.NOMINAL_SIGN])
+
+
+def working_mode_mask(params: PaminsaParameters, poses: np.ndarray, J_a: np.ndarray | None = None) -> np.ndarray:
+    """Which poses (N, 4) are in the nominal working mode (that of H0): bool (N,), never raising."""
+    return working_mode_sign(params, poses, J_a) == nominal_sign(params)
+
+
+def check_nominal(params: PaminsaParameters, poses: np.ndarray, J_a: np.ndarray | None = None,
+                  working_mode: str = "nominal") -> None:
+    """Raise :class:`WorkingModeError` at the first pose (N, 4) outside the nominal working mode.
+
+    Nothing is checked with ``working_mode="any"``. The message names the sample, the pose and
+    the determinant's sign against the nominal one.
+    """
+    check_working_mode_name(working_mode)
+    if working_mode == "any":
+        return
+    sign = working_mode_sign(params, poses, J_a)
+    nominal = nominal_sign(params)
+    bad = sign != nominal
+    if bad.any():
+        i = int(np.argmax(bad))
+        pose = tuple(float(x) for x in poses[i])
+        raise WorkingModeError(
+            f"pose in another working mode (sample {i}): at {list(pose)} the sign of "
+            f"det ∂(θ1,θ2,θ3)/∂(x,y,θ) is {sign[i]:+.0f}, at H0 it is {nominal:+.0f}; the machine cannot "
+            f"reach this pose from H0 without crossing a type-II singularity (pass working_mode='any' "
+            f"to accept it)",
+            sign=int(sign[i]), pose=pose, index=i,
+        )

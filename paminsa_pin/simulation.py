@@ -9,7 +9,7 @@ Two integrators of the same equations of motion:
   M_p p̈ = J_aᵀ τ_a − h_p with M_p = Kᵀ M K (``pin.crba``) and h_p = Kᵀ rnea(q, v, K̇ ṗ).
 - ``integrator="kkt"``: the tree state (q, v), each stage solving Pinocchio's constrained
   forward dynamics as an explicit KKT system (``pin.forwardDynamics``) on a fixed, non-redundant
-  set of closure rows (``Paminsa.rows_for``): off the loop manifold — where RK4 stages sit,
+  set of closure rows (``robot.row_sets``): off the loop manifold — where RK4 stages sit,
   O(dt²) away — the redundant rows of the planar loops become independent, so they are never
   handed to the solver, and no damping is needed. Optional Baumgarte terms pull the closures
   back: J a = −γ − 2ζω J v − ω² r. Kept as the cross-check of the first.
@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
@@ -33,9 +34,11 @@ from . import _kernel, closures
 from ._arrays import as_single
 from .dynamics import reduced_mass_matrix
 from .geometry import actuation_rates, check_legs, kernel_parameters, wrap
-from .kinematics import configuration, platform_pose
+from .kinematics import platform_pose, tree_configurations
 from .loop_rates import kernel_maps
-from .model import Paminsa, Workspace
+
+if TYPE_CHECKING:
+    from .model import PaminsaModel, Workspace
 
 #: the integrators of :func:`simulate`
 INTEGRATORS = ("pose", "kkt")
@@ -69,7 +72,7 @@ class _PoseDynamics:
     ``q``, ``v``, ``a0`` (nv,) the tree state of the stage being evaluated (a₀ = K̇ ṗ, the tree
     acceleration at p̈ = 0), ``rk`` the RK4 stage input and sum, ``rec`` the applied τ and T."""
 
-    def __init__(self, robot: Paminsa, ws: Workspace):
+    def __init__(self, robot: PaminsaModel, ws: Workspace):
         self.robot, self.ws = robot, ws
         self.par = kernel_parameters(robot.params)
         self.qmap, self.mpairs = kernel_maps(robot)
@@ -92,8 +95,8 @@ class _PoseDynamics:
     def start(self, y: np.ndarray) -> None:
         """Make y = (p, ṗ, work) the first stage's input."""
         self.rk[0] = y
-        status = _kernel.sample_state(self.par, np.inf, self.qmap, y[:4], y[4:8], np.zeros(4), self.work)
-        if status:
+        status = _kernel.sample_state(self.par, np.inf, self.qmap, y[:4], y[4:8], np.zeros(4), self.work, False)
+        if status & _STOP:
             self.check(status, 0.0)
 
     def closure_residual(self) -> float:
@@ -108,14 +111,14 @@ class _PoseDynamics:
 class _KKTDynamics:
     """Right-hand side of the constrained equations of motion, with reusable buffers."""
 
-    def __init__(self, robot: Paminsa, baumgarte: tuple[float, float] | None, ws: Workspace):
+    def __init__(self, robot: PaminsaModel, baumgarte: tuple[float, float] | None, ws: Workspace):
         self.robot, self.ws = robot, ws
         self.kp, self.kd = (0.0, 0.0) if baumgarte is None else baumgarte
         self._pairs = [(cm.calc, cd) for cm, cd in zip(robot.constraint_models, ws.constraint_datas)]
         self._drift = np.zeros((len(self._pairs), 3))  # γ of every point closure, m/s²
         self._tau = np.zeros(robot.nv)
         nv = robot.nv  # flat indices of the rows of each set in a stacked Jacobian (33, nv)
-        self._takers = [(r[:, None] * nv + np.arange(nv)[None, :]).ravel() for r in robot._row_sets]
+        self._takers = [(r[:, None] * nv + np.arange(nv)[None, :]).ravel() for r in robot.row_sets.sets]
 
     def acceleration(self, q, v, tau_a, k):
         """Tree accelerations (nv,) under efforts τ_a (4,), the closure rows of set ``k`` enforced.
@@ -128,7 +131,7 @@ class _KKTDynamics:
         for j, (calc, cd) in enumerate(self._pairs):
             calc(m, d, cd)
             drift[j] = cd.constraint_acceleration_error
-        rows = robot._row_sets[k]
+        rows = robot.row_sets.sets[k]
         J = pin.getConstraintsJacobian(m, d, ws.models, ws.datas).take(self._takers[k]).reshape(len(rows), -1)
         gamma = drift.ravel().take(rows)
         if self.kp or self.kd:
@@ -190,7 +193,7 @@ class _TrajectoryEfforts:
     """The exact inverse-dynamics efforts of a trajectory at a run's stage times (see
     :func:`trajectory_efforts`)."""
 
-    def __init__(self, robot: Paminsa, trajectory, duration: float, dt: float):
+    def __init__(self, robot: PaminsaModel, trajectory, duration: float, dt: float):
         self.robot, self.trajectory = robot, trajectory
         times: dict[float, int] = {}
         grid = stage_times(duration, dt)
@@ -213,7 +216,7 @@ class _TrajectoryEfforts:
         return out.reshape(*t.shape, 4)
 
 
-def trajectory_efforts(robot: Paminsa, trajectory, duration: float, dt: float) -> Callable[[float, object], np.ndarray]:
+def trajectory_efforts(robot: PaminsaModel, trajectory, duration: float, dt: float) -> Callable[[float, object], np.ndarray]:
     """The exact inverse-dynamics efforts of ``trajectory`` at every RK4 stage time of
     ``simulate(..., duration, dt)``, computed in one batch: ``f(t, state) -> (4,)`` (N·m, N),
     and, vectorized, ``f.at(t)``.
@@ -245,7 +248,7 @@ def _check_efforts(tau, t: float) -> np.ndarray:
 
 
 def simulate(
-    robot: Paminsa,
+    robot: PaminsaModel,
     efforts,
     initial_state,
     duration: float,
@@ -320,7 +323,7 @@ def simulate(
     return run(robot, ws, efforts, table, (q0, v0), grid, dt, reference, gains, baumgarte)
 
 
-def _pd_command(robot: Paminsa, reference, gains, t: float, q_a, q_a_dot) -> np.ndarray:
+def _pd_command(robot: PaminsaModel, reference, gains, t: float, q_a, q_a_dot) -> np.ndarray:
     """k_p e + k_d ė of the tracking loop (rad/s², m/s²), e = q_a,ref(t) − q_a."""
     p, pd, pdd = (x[None] for x in reference.at(t))
     qa_ref, qad_ref, _ = actuation_rates(robot.params, p, pd, pdd)
@@ -332,7 +335,7 @@ def _pose_run(robot, ws, efforts, table, initial_state, grid, dt, reference, gai
     dyn = _PoseDynamics(robot, ws)
     act = robot.actuated_v
     p0 = platform_pose(robot, q0, ws)
-    branch = np.abs(wrap(configuration(robot, p0) - q0)).max()
+    branch = np.abs(wrap(tree_configurations(robot, p0[None])[0] - q0)).max()
     if branch > 1e-8:
         raise ValueError(f"initial_state is {branch:.3g} rad or m away from the closed form's branch of the loop "
                          "at its pose (another assembly mode): use integrator='kkt'")
@@ -370,11 +373,13 @@ def _pose_run(robot, ws, efforts, table, initial_state, grid, dt, reference, gai
                                         buf, rk, rec)
             if stage in (0, 4):
                 out_tau[n], energy[n] = rec[:4], rec[4] + V
-            if status:
+            if status & _STOP:
                 dyn.check(status, grid[n, _NEXT_COLUMN[stage]])
     return _result(robot, grid, out_q, out_v, out_tau, residual, energy, work)
 
 
+#: the kernel's status bits that stop a simulation (the working mode is not the integrator's concern)
+_STOP = _kernel.NONFINITE | _kernel.ON_AXIS | _kernel.UNASSEMBLED
 #: RK4's stages (index, column of its time in stage_times) and the column of the next stage's time
 _STAGES = ((0, 0), (1, 1), (2, 1), (3, 2))
 _LAST = ((4, 0),)
@@ -412,7 +417,7 @@ def _kkt_run(robot, ws, efforts, table, initial_state, grid, dt, reference, gain
         t = grid[n, column]
         q, v = y[:nq], y[nq:-1]
         if stage in (0, 4):
-            rows[0] = robot.row_set_index(q)  # one independent row set for the whole step
+            rows[0] = robot.row_sets.index_for(q)  # one independent row set for the whole step
             Y[n] = y
         tau = _check_efforts(table[n, column] if table is not None else efforts(t, (q, v)), t)
         if reference is not None:
@@ -437,19 +442,20 @@ def _result(robot, grid, q, v, tau, residual, energy, work) -> SimulationResult:
                             energy - energy[0] - work)
 
 
-def accelerations(robot: Paminsa, q, v, tau_a) -> np.ndarray:
-    """Tree accelerations (nv,) of the constrained dynamics at (q, v) under efforts τ_a (4,)."""
+def accelerations(robot: PaminsaModel, q, v, tau_a, ws: Workspace | None = None) -> np.ndarray:
+    """Tree accelerations (nv,) of the constrained dynamics at (q, v) under efforts τ_a (4,) (N·m, N)."""
     q = np.asarray(q, float)
-    return _KKTDynamics(robot, None, robot._ws).acceleration(q, np.asarray(v, float), tau_a, robot.row_set_index(q))
+    ws = robot.default_workspace() if ws is None else ws
+    return _KKTDynamics(robot, None, ws).acceleration(q, np.asarray(v, float), tau_a, robot.row_sets.index_for(q))
 
 
-def pose_accelerations(robot: Paminsa, pose, pose_dot, tau_a) -> np.ndarray:
+def pose_accelerations(robot: PaminsaModel, pose, pose_dot, tau_a) -> np.ndarray:
     """Platform accelerations p̈ (4,) (m/s², rad/s²) of the equations of motion in the pose,
     M_p p̈ = J_aᵀ τ_a − h_p, at pose (4,) (m, rad) and rates (4,) (m/s, rad/s) under efforts
     τ_a (4,) (N·m, N): the right-hand side of the pose integrator."""
     pose, pose_dot = as_single(pose, "pose"), as_single(pose_dot, "pose_dot")
     tau = _check_efforts(tau_a, 0.0)
-    dyn = _PoseDynamics(robot, robot.workspace())
+    dyn = _PoseDynamics(robot, robot.default_workspace())
     y = np.concatenate([pose, pose_dot, [0.0]])
     dyn.start(y)
     m, d = robot.model, dyn.ws.data
