@@ -37,11 +37,11 @@ def _writable(path: Path) -> bool:
 def _ensure_cache_dir() -> None:
     """Give numba a writable cache directory if neither the package's nor the user's is
     (numba reads ``numba.config.CACHE_DIR`` when it first compiles or loads a function)."""
-    if numba.config.CACHE_DIR:  # NUMBA_CACHE_DIR
+    if getattr(numba.config, "CACHE_DIR", ""):  # NUMBA_CACHE_DIR
         return
     user_cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
     if not (_writable(Path(__file__).parent / "__pycache__") or _writable(user_cache)):
-        numba.config.CACHE_DIR = str(Path(tempfile.gettempdir()) / "paminsa_pin-numba-cache")
+        setattr(numba.config, "CACHE_DIR", str(Path(tempfile.gettempdir()) / "paminsa_pin-numba-cache"))  # noqa: B010
 
 
 _ensure_cache_dir()
@@ -287,7 +287,7 @@ def tree_states(par, max_cond, qmap, poses, pose_dot, pose_ddot):
 def configurations(par, qmap, poses):
     """Tree configurations (N, nv) of N poses (N, 4), without rates: ``(status, legs, q)``."""
     n, nv = poses.shape[0], qmap.shape[0]
-    status, legs, Z, grad, acc = closed_forms(par, poses, poses, poses, False, np.inf)
+    status, legs, Z, _, _ = closed_forms(par, poses, poses, poses, False, np.inf)
     q = np.empty((n, nv))
     g0, a0, v0 = np.empty((NSOURCES, 4)), np.empty(NSOURCES), np.empty(nv)
     for i in range(n):

@@ -159,8 +159,9 @@ def leg_geometry(params: PaminsaParameters, poses: np.ndarray) -> LegGeometry:
     :class:`SingularityError` where a point P5 is on its actuator axis.
     """
     _, legs, Z, _, _ = closed_forms(params, poses)
-    f = _kernel
-    return LegGeometry(*(legs[..., i] for i in (f.BETA, f.THETA, f.X1, f.X4, f.Z5, f.R9, f.H9, f.PHI, f.PSI)), Z)
+    k = _kernel
+    return LegGeometry(legs[..., k.BETA], legs[..., k.THETA], legs[..., k.X1], legs[..., k.X4], legs[..., k.Z5],
+                       legs[..., k.R9], legs[..., k.H9], legs[..., k.PHI], legs[..., k.PSI], Z)
 
 
 def inverse_geometry(params: PaminsaParameters, pose, *, working_mode: str = "nominal") -> np.ndarray:

@@ -32,8 +32,14 @@ from scipy.linalg.lapack import dgetrf, dgetrs
 from . import _kernel, closures
 from ._arrays import as_batch, broadcast_rates, like_input, one_sample, worded_for
 from .exceptions import SingularityError
-from .geometry import WORKING_MODES, actuation_jacobian, actuation_rates, check_nominal, check_working_mode_name, \
-    kernel_parameters
+from .geometry import (
+    WORKING_MODES,
+    actuation_jacobian,
+    actuation_rates,
+    check_nominal,
+    check_working_mode_name,
+    kernel_parameters,
+)
 from .kinematics import check_regular, tree_configurations
 from .loop_rates import kernel_maps, loop_rates
 

@@ -33,12 +33,14 @@ import scipy.linalg
 from . import _kernel, closures
 from ._arrays import as_single
 from .dynamics import reduced_mass_matrix
+from .exceptions import PaminsaError
 from .geometry import actuation_rates, check_legs, kernel_parameters, wrap
 from .kinematics import platform_pose, tree_configurations
 from .loop_rates import kernel_maps
 
 if TYPE_CHECKING:
     from .model import PaminsaModel, Workspace
+    from .robot import Paminsa
 
 #: the integrators of :func:`simulate`
 INTEGRATORS = ("pose", "kkt")
@@ -88,9 +90,11 @@ class _PoseDynamics:
         if status & _kernel.NONFINITE:
             raise FloatingPointError(f"simulation diverged at t = {t:.6g} s")
         try:
-            check_legs(self.robot.params, self.legs[None], status, single=True)
-        except (ValueError, ArithmeticError) as exc:
-            raise type(exc)(f"at t = {t:.6g} s the simulated motion leaves the workspace: {exc}") from exc
+            check_legs(self.robot.params, self.legs[None], status)
+        except PaminsaError as exc:  # the error of the one state, said when
+            exc.args = (f"at t = {t:.6g} s the simulated motion leaves the workspace: "
+                        + exc.args[0].replace(" (sample 0)", ""),)
+            raise
 
     def start(self, y: np.ndarray) -> None:
         """Make y = (p, ṗ, work) the first stage's input."""
@@ -193,7 +197,7 @@ class _TrajectoryEfforts:
     """The exact inverse-dynamics efforts of a trajectory at a run's stage times (see
     :func:`trajectory_efforts`)."""
 
-    def __init__(self, robot: PaminsaModel, trajectory, duration: float, dt: float):
+    def __init__(self, robot: Paminsa, trajectory, duration: float, dt: float):
         self.robot, self.trajectory = robot, trajectory
         times: dict[float, int] = {}
         grid = stage_times(duration, dt)
@@ -216,7 +220,8 @@ class _TrajectoryEfforts:
         return out.reshape(*t.shape, 4)
 
 
-def trajectory_efforts(robot: PaminsaModel, trajectory, duration: float, dt: float) -> Callable[[float, object], np.ndarray]:
+def trajectory_efforts(robot: Paminsa, trajectory, duration: float, dt: float
+                       ) -> Callable[[float, object], np.ndarray]:
     """The exact inverse-dynamics efforts of ``trajectory`` at every RK4 stage time of
     ``simulate(..., duration, dt)``, computed in one batch: ``f(t, state) -> (4,)`` (N·m, N),
     and, vectorized, ``f.at(t)``.
@@ -358,10 +363,7 @@ def _pose_run(robot, ws, efforts, table, initial_state, grid, dt, reference, gai
         out_q[n], out_v[n], work[n] = q, v, y[8]
         for stage, column in _STAGES if n < M - 1 else _LAST:
             t = grid[n, column]
-            if table is not None:
-                tau_ff = table[n, column]
-            else:
-                tau_ff = _check_efforts(efforts(t, (q.copy(), v.copy())), t)
+            tau_ff = table[n, column] if table is not None else _check_efforts(efforts(t, (q.copy(), v.copy())), t)
             cmd = no_command if reference is None else _pd_command(robot, reference, gains, t, q[act], v[act])
             if stage in (0, 4):  # the recorded state: the WORLD convention also places the bodies
                 Mq = pin.crba(m, d, q, world)
