@@ -147,13 +147,13 @@ def bench_inverse_dynamics(c: Context) -> list[dict]:
     t = median_time(lambda: r.inverse_dynamics(p, pd, pdd), repeat=c.rep) / n
     tc = median_time(lambda: r.inverse_dynamics(p, pd, pdd, method="constraints"), repeat=c.rep) / n
     k = n // 2
-    t1 = median_time(lambda: r.inverse_dynamics(p[k], pd[k], pdd[k]), repeat=c.rep, number=20)
+    t1 = micro(lambda: r.inverse_dynamics(p[k], pd[k], pdd[k]), repeat=c.rep)
     return [item("closed-loop inverse dynamics per sample", t * 1e6, "us", t / c.rnea, "bare pin.rnea",
-                 "<= 10", samples=n, method="closed_form"),
+                 "<= 3", samples=n, method="closed_form"),
             item("closed-loop inverse dynamics per sample, constraint route", tc * 1e6, "us", tc / c.rnea,
                  "bare pin.rnea", None, samples=n, method="constraints"),
             item("closed-loop inverse dynamics, one sample per call", t1 * 1e6, "us", t1 / c.rnea,
-                 "bare pin.rnea", None, method="closed_form")]
+                 "bare pin.rnea", "<= 5", method="closed_form", stretch="<= 3")]
 
 
 def bench_statics(c: Context) -> list[dict]:
@@ -163,10 +163,14 @@ def bench_statics(c: Context) -> list[dict]:
     n = c.poses.shape[0]
     t = median_time(lambda: r.static_torques(c.poses), repeat=c.rep) / n
     tc = median_time(lambda: r.static_torques(c.poses, method="constraints"), repeat=c.rep) / n
+    pose = c.poses[n // 2]
+    t1 = micro(lambda: r.static_torques(pose), repeat=c.rep)
     out = [item("static efforts per pose", t * 1e6, "us", t / c.gravity, "bare pin.computeGeneralizedGravity",
                 "<= 10", poses=n, method="closed_form"),
            item("static efforts per pose, constraint route", tc * 1e6, "us", tc / c.gravity,
-                "bare pin.computeGeneralizedGravity", None, poses=n, method="constraints")]
+                "bare pin.computeGeneralizedGravity", None, poses=n, method="constraints"),
+           item("static efforts, one pose per call", t1 * 1e6, "us", t1 / c.gravity,
+                "bare pin.computeGeneralizedGravity", "<= 5", method="closed_form")]
     res = 60 if c.quick else 200
     t0 = time.perf_counter()
     tm = maps.static_torque_map(resolution=res, robot=None, progress=False)
@@ -199,24 +203,89 @@ def bench_inverse_geometry(c: Context) -> list[dict]:
     reps = int(math.ceil(n / c.poses.shape[0]))
     p = np.tile(c.poses, (reps, 1))[:n]
     t = median_time(lambda: inverse_geometry(c.robot.params, p), repeat=c.rep) / n
-    return [item("inverse geometry (vectorized)", 1.0 / t, "poses/s", t / c.rnea, "bare pin.rnea (time per pose)",
-                 ">= 1e6", target_on="value", poses=n)]
+    t1 = micro(lambda: inverse_geometry(c.robot.params, c.poses[0]), repeat=c.rep)
+    return [item("inverse geometry per pose (vectorized)", t * 1e6, "us", t / c.rnea, "bare pin.rnea", "<= 0.3",
+                 poses=n, poses_per_s=1.0 / t),
+            item("inverse geometry, one pose per call", t1 * 1e6, "us", t1 / c.rnea, "bare pin.rnea", None)]
+
+
+class MujocoSteps:
+    """MuJoCo's ``mj_step`` on the project's MJCF (``to_mjcf(timestep=1e-3)``, RK4, 11 soft
+    equalities), held at H0 by the static efforts and reset to its keyframe every 100 steps."""
+
+    def __init__(self, robot):
+        import mujoco
+
+        from paminsa_pin.export import to_mjcf
+        from paminsa_pin.geometry import NOMINAL_POSE
+
+        self.mujoco = mujoco
+        self.model = mujoco.MjModel.from_xml_string(to_mjcf(robot.params, robot=robot, timestep=1e-3))
+        self.data = mujoco.MjData(self.model)
+        self.hold = robot.static_torques(NOMINAL_POSE)
+
+    def reset(self) -> None:
+        self.mujoco.mj_resetDataKeyframe(self.model, self.data, 0)
+        self.data.ctrl[:] = self.hold
+        self.mujoco.mj_forward(self.model, self.data)
+
+    def steps(self) -> None:
+        """100 steps from the keyframe."""
+        self.reset()
+        step, m, d = self.mujoco.mj_step, self.model, self.data
+        for _ in range(100):
+            step(m, d)
+
+    def per_step(self, repeat: int) -> float:
+        return median_time(self.steps, repeat=repeat) / 100
+
+    def per_inverse(self, repeat: int) -> float:
+        self.reset()
+        m, d, inverse = self.model, self.data, self.mujoco.mj_inverse
+        return micro(lambda: inverse(m, d), repeat=repeat)
 
 
 def bench_simulation(c: Context) -> list[dict]:
-    from paminsa_pin.simulation import simulate
+    from paminsa_pin.simulation import simulate, trajectory_efforts
 
     r, tr = c.robot, c.traj
     duration = 0.1 if c.quick else 0.5
     dt = 1e-3
-    tau = r.inverse_dynamics(tr.pose, tr.pose_dot, tr.pose_ddot)
+    steps = round(duration / dt)
     q, v, _ = r.state(tr.pose[0], tr.pose_dot[0])
-    run = lambda: simulate(r, tau, (q, v), duration, dt, effort_times=tr.t)  # noqa: E731
-    wall = median_time(run, repeat=1 if c.quick else 3, warmup=1 if not c.quick else 0)
-    steps = int(round(duration / dt))
-    return [item("forward simulation speed (RK4, dt = 1 ms)", duration / wall, "sim s / wall s",
-                 wall / steps / c.rnea, "bare pin.rnea (wall time per RK4 step)", ">= 5", target_on="value",
-                 simulated_s=duration, wall_s=wall)]
+    exact = trajectory_efforts(r, tr, duration, dt)  # precomputed: a table lookup per stage
+    ts = np.arange(0.0, duration + 1e-9, 0.02)  # 50 Hz samples
+    samples = r.inverse_dynamics(*tr.at(ts))
+    rep = 3 if c.quick else 5
+
+    def per_step(**kw) -> float:
+        return median_time(lambda: simulate(r, kw.pop("efforts", exact), (q, v), duration, dt, **kw),
+                           repeat=rep) / steps
+
+    t_exact = per_step()
+    t_sampled = median_time(lambda: simulate(r, samples, (q, v), duration, dt, effort_times=ts), repeat=rep) / steps
+    t_kkt = per_step(integrator="kkt") if not c.quick else None
+    out = [item("simulate with 50 Hz sampled efforts / with exact stage efforts", t_sampled * 1e6, "us per step",
+                t_sampled / t_exact, "simulate with exact efforts (per RK4 step)", "<= 1.5", simulated_s=duration),
+           item("RK4 step at 1 ms, pose integrator", t_exact * 1e6, "us", t_exact / c.rnea,
+                "bare pin.rnea", None, simulated_s=duration, integrator="pose")]
+    try:
+        mj = MujocoSteps(r)
+    except ImportError as exc:  # the MuJoCo extra is optional
+        return [*out, {"name": "RK4 step at 1 ms / MuJoCo mj_step", "skipped": str(exc)}]
+    t_mj = mj.per_step(rep)
+    out.append(item("RK4 step at 1 ms / MuJoCo mj_step on to_mjcf(timestep=1e-3)", t_exact * 1e6, "us",
+                    t_exact / t_mj, "MuJoCo mj_step (RK4, 1 ms)", "<= 1", mj_step_us=t_mj * 1e6,
+                    stretch="<= 0.5", integrator="pose"))
+    if t_kkt is not None:
+        out.append(item("RK4 step at 1 ms, KKT integrator / MuJoCo mj_step", t_kkt * 1e6, "us", t_kkt / t_mj,
+                        "MuJoCo mj_step (RK4, 1 ms)", None, integrator="kkt"))
+    k = len(tr) // 2
+    t_id = micro(lambda: r.inverse_dynamics(tr.pose[k], tr.pose_dot[k], tr.pose_ddot[k]), repeat=c.rep)
+    t_inv = mj.per_inverse(c.rep)
+    out.append(item("inverse dynamics, one sample per call / MuJoCo mj_inverse", t_id * 1e6, "us", t_id / t_inv,
+                    "MuJoCo mj_inverse (its 24-DOF soft model)", None, mj_inverse_us=t_inv * 1e6))
+    return out
 
 
 def erd_robots_dir() -> Path | None:

@@ -52,6 +52,8 @@ def one_sample(value, *, rate: bool = False) -> np.ndarray | None:
     where it is not (a batch, another shape, not numeric): the cheap check of the single-sample
     paths, whose kernel then refuses non-finite values. With ``rate``, None and 0 mean zeros
     (as in :func:`broadcast_rates`)."""
+    if type(value) is np.ndarray and value.dtype == np.float64:
+        return value if value.shape == (4,) else None
     if rate and (value is None or (np.isscalar(value) and value == 0)):
         return _ZEROS
     try:

@@ -104,9 +104,16 @@ def _p5(par, x, y, th, z, leg):
 
 
 @_jit
+def _dd(j, R, c, s):
+    """Column j of ∂d/∂p (2,): d = (x, y) + R_pl (cos, sin)(θ + γ_k) − e_k, c and s of θ + γ_k."""
+    return 1.0 if j == 0 else (-R * s if j == 2 else 0.0), 1.0 if j == 1 else (R * c if j == 2 else 0.0)
+
+
+@_jit
 def _sample(par, p, pd, pdd, legs, grad, acc, rates):
-    """Closed forms of one pose p (4,) into legs (3, NF); with ``rates`` also grad (14, 4) = ∂s/∂p
-    and acc (14,) = s̈ of the sources s along (ṗ, p̈). Returns the sample's status bits."""
+    """Closed forms of one pose p (4,) into legs (3, NF) and the rows ∂β_k/∂p of grad (14, 4);
+    with ``rates`` all of grad = ∂s/∂p and acc (14,) = s̈ of the sources s along (ṗ, p̈).
+    Returns the sample's status bits."""
     R, l8, l4, k = par[_R], par[_L8], par[_L4], par[_K]
     status = 0
     for j in range(4):
@@ -131,13 +138,16 @@ def _sample(par, p, pd, pdd, legs, grad, acc, rates):
             status |= ON_AXIS
         if not (rho > par[_LO] and rho < par[_HI]):
             status |= UNASSEMBLED
+        r2 = dx**2 + dy**2
+        for j in range(4):  # β = atan2 d
+            D0, D1 = _dd(j, R, c, s)
+            grad[4 * leg, j] = (dx * D1 - dy * D0) / r2
         if not rates:
             continue
         # rates of d = P5_xy − e_k and of its polar coordinates (X1, β)
         ddx, ddy = pd[0] - R * s * thd, pd[1] + R * c * thd
         dddx = pdd[0] - R * s * thdd - R * c * thd**2
         dddy = pdd[1] + R * c * thdd - R * s * thd**2
-        r2 = dx**2 + dy**2
         r = math.sqrt(r2)
         dot = dx * ddx + dy * ddy
         cross = dx * ddy - dy * ddx
@@ -150,14 +160,12 @@ def _sample(par, p, pd, pdd, legs, grad, acc, rates):
         cpsi, spsi = (x1 - r9) / l4, (z5 - h9) / l4
         sd = spsi * cphi - cpsi * sphi  # sin(ψ − φ)
         phi_dot = psi_dot = 0.0
-        for j in range(4):  # ∂d/∂p: d = (x, y) + R_pl (cos, sin)(θ + γ_k) − e_k
-            D0 = 1.0 if j == 0 else (-R * s if j == 2 else 0.0)
-            D1 = 1.0 if j == 1 else (R * c if j == 2 else 0.0)
+        for j in range(4):
+            D0, D1 = _dd(j, R, c, s)
             dz = 1.0 if j == 3 else 0.0  # ∂w/∂p = ∂z5/∂p
             gX1 = (dx * D0 + dy * D1) / r
             gphi = (cpsi * cu * gX1 + spsi * dz) / (l8 * sd)
             gpsi = -(cphi * cu * gX1 + sphi * dz) / (l4 * sd)
-            grad[4 * leg, j] = (dx * D1 - dy * D0) / r2
             grad[4 * leg + 1, j] = cx4 * gX1
             grad[4 * leg + 2, j] = gphi
             grad[4 * leg + 3, j] = gpsi
@@ -215,8 +223,8 @@ def closed_forms(par, poses, pose_dot, pose_ddot, rates, max_cond):
     """The closed forms of N poses (N, 4) and their rates (N, 4).
 
     Returns ``(status, legs (N, 3, NF), Z (N,) m, grad (N, 14, 4), acc (N, 14))``; grad and acc
-    (∂s/∂p and s̈ of the sources) only with ``rates`` (else empty), which also flags
-    :data:`ILL_CONDITIONED` and :data:`OTHER_MODE` (:func:`_checks`). ``status`` ORs the samples' bits.
+    (∂s/∂p and s̈ of the sources) only with ``rates`` (else empty). ``status`` ORs the samples'
+    bits, :data:`ILL_CONDITIONED` and :data:`OTHER_MODE` (:func:`_checks`) included.
     """
     n = poses.shape[0]
     legs, Z = np.empty((n, 3, NF)), np.empty(n)
@@ -228,8 +236,7 @@ def closed_forms(par, poses, pose_dot, pose_ddot, rates, max_cond):
         gi, ai = (grad[i], acc[i]) if rates else (g0, a0)
         status |= _sample(par, poses[i], pose_dot[i], pose_ddot[i], legs[i], gi, ai, rates)
         Z[i] = (poses[i, 3] + par[_L5]) / par[_K] + par[_L2]
-        if rates:
-            status |= _checks(par, gi, max_cond)
+        status |= _checks(par, gi, max_cond)
     return status, legs, Z, grad, acc
 
 

@@ -182,15 +182,17 @@ def inverse_geometry(params: PaminsaParameters, pose, *, working_mode: str = "no
     """
     p = one_sample(pose)
     if p is not None and working_mode in WORKING_MODES:  # one pose: the kernel's flags, no numpy checks
-        zeros = np.zeros((1, 4))
-        status, legs, Z, _, _ = _kernel.closed_forms(kernel_parameters(params), p[None], zeros, zeros, True, np.inf)
+        status, legs, Z, _, _ = _kernel.closed_forms(kernel_parameters(params), p[None], p[None], p[None], False,
+                                                     np.inf)
         if not status & ~(_kernel.ILL_CONDITIONED | (_kernel.OTHER_MODE if working_mode == "any" else 0)):
             return np.append(legs[0, :, _kernel.THETA], Z[0])
     poses, single = as_batch(pose, "pose")
+    check_working_mode_name(working_mode)
     with worded_for(single):
-        g = leg_geometry(params, poses)
-        check_nominal(params, poses, working_mode=working_mode)
-    return like_input(np.column_stack([g.theta, g.Z]), single)
+        status, legs, Z, _, _ = closed_forms(params, poses)
+        if status & _kernel.OTHER_MODE:  # the kernel's sign says: maybe; numpy's determinant decides
+            check_nominal(params, poses, working_mode=working_mode)
+    return like_input(np.column_stack([legs[..., _kernel.THETA], Z]), single)
 
 
 def actuation_jacobian(params: PaminsaParameters, poses: np.ndarray) -> np.ndarray:
