@@ -79,7 +79,7 @@ def machine() -> dict:
         "numpy": np.__version__,
         "scipy": scipy.__version__,
         "pinocchio": pin.__version__,
-        "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+        "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
     }
 
 
@@ -200,7 +200,7 @@ def bench_inverse_geometry(c: Context) -> list[dict]:
     from paminsa_pin.geometry import inverse_geometry
 
     n = 10_000 if c.quick else 100_000
-    reps = int(math.ceil(n / c.poses.shape[0]))
+    reps = math.ceil(n / c.poses.shape[0])
     p = np.tile(c.poses, (reps, 1))[:n]
     t = median_time(lambda: inverse_geometry(c.robot.params, p), repeat=c.rep) / n
     t1 = micro(lambda: inverse_geometry(c.robot.params, c.poses[0]), repeat=c.rep)
@@ -291,7 +291,7 @@ def bench_simulation(c: Context) -> list[dict]:
 def erd_robots_dir() -> Path | None:
     import site
 
-    for sp in site.getsitepackages() + [site.getusersitepackages()]:
+    for sp in [*site.getsitepackages(), site.getusersitepackages()]:
         d = Path(sp) / "cmeel.prefix" / "share" / "example-robot-data" / "robots"
         if d.is_dir():
             return d
@@ -313,7 +313,7 @@ def load_erd(name: str) -> pin.Model:
     except Exception:
         root = erd_robots_dir()
         if root is None:
-            raise FileNotFoundError("example-robot-data robot files not found")
+            raise FileNotFoundError("example-robot-data robot files not found") from None
         path, ff = ERD[name]
         return pin.buildModelFromUrdf(str(root / path), pin.JointModelFreeFlyer()) if ff else \
             pin.buildModelFromUrdf(str(root / path))
@@ -326,14 +326,14 @@ def bench_context(c: Context) -> list[dict]:
     for name in ERD:
         try:
             m = load_erd(name)
-        except Exception as exc:  # noqa: BLE001 -- context only
+        except Exception as exc:  # context only
             out.append({"name": f"bare pin.rnea, {name}", "skipped": str(exc)})
             continue
         d = m.createData()
         q = pin.neutral(m)
         rng = np.random.default_rng(0)
         v, a = rng.standard_normal(m.nv), rng.standard_normal(m.nv)
-        t = micro(lambda: pin.rnea(m, d, q, v, a), repeat=c.rep)
+        t = micro(lambda m=m, d=d, q=q, v=v, a=a: pin.rnea(m, d, q, v, a), repeat=c.rep)
         out.append(item(f"bare pin.rnea, {name}", t * 1e6, "us", t / r0, "PAMINSA tree rnea", None, nv=m.nv))
     return out
 
@@ -414,7 +414,7 @@ def bench_memory(c: Context) -> list[dict]:
     exe = shutil.which("paminsa")
     cmd = [exe] if exe else [sys.executable, "-m", "paminsa_pin.cli"]
     with tempfile.TemporaryDirectory() as tmp:
-        args = cmd + ["report", "--out", str(Path(tmp) / "report")]
+        args = [*cmd, "report", "--out", str(Path(tmp) / "report")]
         t0 = time.perf_counter()
         if shutil.which("time") or Path("/usr/bin/time").exists():
             p = subprocess.run(["/usr/bin/time", "-v", *args], capture_output=True, text=True)
