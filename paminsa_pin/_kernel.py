@@ -316,7 +316,8 @@ def _offsets(nv):
     return q, q + nv, q + 2 * nv, tau, K, K + 4 * nv, K + 8 * nv, K + 12 * nv
 
 
-def work_size(nv: int) -> int:
+@_jit
+def work_size(nv):
     """Length of a one-sample buffer of :func:`sample_state` (and :func:`pose_stage`'s scratch)
     for a tree of nv joints."""
     return _offsets(nv)[-1] + _SMALL
@@ -549,7 +550,7 @@ def _pose_dynamics(qmap, mpairs, work, M, h, tau_ff, y, state, deriv):
                 for j in range(4):
                     K[row, j] += qmap[row, 2 * e + 1] * grad[src, j]
     for e in range(mpairs.shape[0]):
-        i, r = mpairs[e, 0], mpairs[e, 1]
+        i, r = int(mpairs[e, 0]), int(mpairs[e, 1])
         m = M[i, r]
         for j in range(4):
             MK[i, j] += m * K[r, j]
@@ -636,21 +637,57 @@ def rk4_update(y, k, stage, dt, rk):
         rk[0, :] = y
 
 
+def pack_model(par, qmap, mpairs) -> np.ndarray:
+    """The constant inputs of :func:`pose_stage` in one array (one argument, a cheaper call):
+    (nv, npairs), the parameter vector, the tree map (nv, 7) and the mass pattern (npairs, 2)."""
+    return np.concatenate([[qmap.shape[0], mpairs.shape[0]], par, qmap.ravel(), mpairs.ravel()]).astype(float)
+
+
 @_jit
-def pose_stage(par, qmap, mpairs, M, h, tau_ff, cmd, y, stage, dt, work, rk, rec):
+def _unpack(model):
+    nv, npairs = int(model[0]), int(model[1])
+    o = 2 + NPAR
+    qmap = model[o:o + nv * (_MAP_ACTUATOR + 1)].reshape((nv, _MAP_ACTUATOR + 1))
+    o += nv * (_MAP_ACTUATOR + 1)
+    return model[2:2 + NPAR], qmap, model[o:o + 2 * npairs].reshape((npairs, 2))
+
+
+_STATE = 9 + 4 * 9 + 5 + 4  # y, RK4's rows (4, 9), the record (τ, T), the command: pose_stage's tail of work
+
+
+def stage_size(nv: int) -> int:
+    """Length of a :func:`pose_stage` buffer: a one-sample buffer, then ``stage_views``."""
+    return work_size(nv) + _STATE
+
+
+def stage_views(work: np.ndarray, nv: int) -> dict[str, np.ndarray]:
+    """The tail of a :func:`pose_stage` buffer: y (9,) = (p, ṗ, work of the actuators), rk
+    (4, 9) (:func:`rk4_update`'s rows, the stage's derivative, zeros), rec (5,) = (τ, T) of the
+    last record, cmd (4,) the acceleration command on q_a."""
+    o = work_size(nv)
+    return {"y": work[o:o + 9], "rk": work[o + 9:o + 45].reshape(4, 9), "rec": work[o + 45:o + 50],
+            "cmd": work[o + 50:o + 54]}
+
+
+@_jit
+def pose_stage(model, M, h, efforts, i, stage, dt, work):
     """One RK4 stage of the equations of motion in the pose, state y = (p, ṗ, work) (9,).
 
-    ``work`` holds the tree state of the stage's input rk[0] (:func:`sample_state`), ``M`` and
-    ``h`` Pinocchio's mass matrix and rnea(q, v, K̇ ṗ) there, ``tau_ff``, ``cmd`` as in
-    :func:`_pose_dynamics`; ``rk`` (4, 9): :func:`rk4_update`'s two rows, the stage's derivative
-    and zeros. Stage 0 writes the applied τ and T into ``rec`` (5,); stages 0–3
-    then advance :func:`rk4_update` and leave the next stage's tree state in ``work``
-    (stage 4: the derivative only, for the record of the last state). Returns the status bits of
-    the next stage's state."""
+    ``model`` from :func:`pack_model`; ``work`` (:func:`stage_size`) holds the tree state of the
+    stage's input rk[0] (:func:`sample_state`) and the tail of :func:`stage_views`; ``M`` and
+    ``h`` are Pinocchio's mass matrix and rnea(q, v, K̇ ṗ) there, ``efforts[i]`` (4,) the stage's
+    efforts τ_ff, cmd the command of :func:`_pose_dynamics`. Stage 0 writes the applied τ and T
+    into rec; stages 0–3 then advance :func:`rk4_update` and leave the next stage's tree state in
+    ``work`` (stage 4: the derivative only, for the record of the last state). Returns the status
+    bits of the next stage's state."""
+    par, qmap, mpairs = _unpack(model)
+    nv = qmap.shape[0]
+    o = work_size(nv)
+    y, rk = work[o:o + 9], work[o + 9:o + 45].reshape((4, 9))
+    rec, cmd = work[o + 45:o + 50], work[o + 50:o + 54]
     k = rk[2]
-    T = _pose_dynamics(qmap, mpairs, work, M, h, tau_ff, cmd, rk[0], k)
+    T = _pose_dynamics(qmap, mpairs, work, M, h, efforts[i], cmd, rk[0], k)
     if stage == 0 or stage == 4:
-        nv = qmap.shape[0]
         otau = _offsets(nv)[3]
         rec[:4] = work[otau:otau + 4]
         rec[4] = T

@@ -70,18 +70,21 @@ class SimulationResult:
 
 
 class _PoseDynamics:
-    """The equations of motion in the pose p (see the module), with one sample's buffers:
-    ``q``, ``v``, ``a0`` (nv,) the tree state of the stage being evaluated (a₀ = K̇ ṗ, the tree
-    acceleration at p̈ = 0), ``rk`` the RK4 stage input and sum, ``rec`` the applied τ and T."""
+    """The equations of motion in the pose p (see the module), with one buffer ``work``
+    (:func:`paminsa_pin._kernel.stage_size`): ``q``, ``v``, ``a0`` (nv,) the tree state of the
+    stage being evaluated (a₀ = K̇ ṗ, the tree acceleration at p̈ = 0), ``y`` the state
+    (p, ṗ, work of the actuators), ``rk`` the RK4 rows, ``rec`` the applied τ and T, ``cmd`` the
+    acceleration command on q_a."""
 
     def __init__(self, robot: PaminsaModel, ws: Workspace):
         self.robot, self.ws = robot, ws
         self.par = kernel_parameters(robot.params)
-        self.qmap, self.mpairs = kernel_maps(robot)
-        self.work = np.empty(_kernel.work_size(robot.nv))
-        views = _kernel.work_views(self.work, robot.nv)
+        self.qmap, mpairs = kernel_maps(robot)
+        self.model = _kernel.pack_model(self.par, self.qmap, mpairs)
+        self.work = np.zeros(_kernel.stage_size(robot.nv))
+        views = _kernel.work_views(self.work, robot.nv) | _kernel.stage_views(self.work, robot.nv)
         self.legs, self.grad, self.q, self.v, self.a0 = (views[k] for k in ("legs", "grad", "q", "v", "a"))
-        self.rk, self.rec = np.zeros((4, 9)), np.empty(5)
+        self.y, self.rk, self.rec, self.cmd = (views[k] for k in ("y", "rk", "rec", "cmd"))
         self._calcs = [(cm.calc, cd) for cm, cd in zip(robot.constraint_models, ws.constraint_datas)]
         self._errors = np.empty(robot.n_closure_rows)
 
@@ -97,8 +100,8 @@ class _PoseDynamics:
             raise
 
     def start(self, y: np.ndarray) -> None:
-        """Make y = (p, ṗ, work) the first stage's input."""
-        self.rk[0] = y
+        """Make y = (p, ṗ, work) the state and the first stage's input."""
+        self.y[:] = self.rk[0] = y
         status = _kernel.sample_state(self.par, np.inf, self.qmap, y[:4], y[4:8], np.zeros(4), self.work, False)
         if status & _STOP:
             self.check(status, 0.0)
@@ -355,28 +358,31 @@ def _pose_run(robot, ws, efforts, table, initial_state, grid, dt, reference, gai
     M = grid.shape[0]
     out_q, out_v, out_tau = np.empty((M, robot.nq)), np.empty((M, robot.nv)), np.empty((M, 4))
     residual, energy, work = np.empty(M), np.empty(M), np.empty(M)
-    m, d = robot.model, ws.data
-    par, qmap, mpairs, buf, rk, rec = dyn.par, dyn.qmap, dyn.mpairs, dyn.work, dyn.rk, dyn.rec
-    q, v, a0 = dyn.q, dyn.v, dyn.a0
-    no_command, world = np.zeros(4), pin.Convention.WORLD
+    m, d, world = robot.model, ws.data, pin.Convention.WORLD
+    crba, rnea, potential, stage_fn = pin.crba, pin.rnea, pin.computePotentialEnergy, _kernel.pose_stage
+    model, buf, q, v, a0, y, rec, cmd = dyn.model, dyn.work, dyn.q, dyn.v, dyn.a0, dyn.y, dyn.rec, dyn.cmd
+    tau = table.reshape(-1, 4) if table is not None else np.empty((1, 4))  # row 3 n + column: step n's stage
+    times = grid.tolist()
     for n in range(M):
         out_q[n], out_v[n], work[n] = q, v, y[8]
         for stage, column in _STAGES if n < M - 1 else _LAST:
-            t = grid[n, column]
-            tau_ff = table[n, column] if table is not None else _check_efforts(efforts(t, (q.copy(), v.copy())), t)
-            cmd = no_command if reference is None else _pd_command(robot, reference, gains, t, q[act], v[act])
-            if stage in (0, 4):  # the recorded state: the WORLD convention also places the bodies
-                Mq = pin.crba(m, d, q, world)
-                V = pin.computePotentialEnergy(m, d)
+            t = times[n][column]
+            if table is None:
+                tau[0] = _check_efforts(efforts(t, (q.copy(), v.copy())), t)
+            if reference is not None:
+                cmd[:] = _pd_command(robot, reference, gains, t, q[act], v[act])
+            if stage == 0 or stage == 4:  # the recorded state: the WORLD convention also places the bodies
+                Mq = crba(m, d, q, world)
+                V = potential(m, d)
                 residual[n] = dyn.closure_residual()
             else:
-                Mq = pin.crba(m, d, q)
-            status = _kernel.pose_stage(par, qmap, mpairs, Mq, pin.rnea(m, d, q, v, a0), tau_ff, cmd, y, stage, dt,
-                                        buf, rk, rec)
-            if stage in (0, 4):
+                Mq = crba(m, d, q)
+            status = stage_fn(model, Mq, rnea(m, d, q, v, a0), tau, 0 if table is None else 3 * n + column,
+                              stage, dt, buf)
+            if stage == 0 or stage == 4:
                 out_tau[n], energy[n] = rec[:4], rec[4] + V
             if status & _STOP:
-                dyn.check(status, grid[n, _NEXT_COLUMN[stage]])
+                dyn.check(status, times[n][_NEXT_COLUMN[stage]])
     return _result(robot, grid, out_q, out_v, out_tau, residual, energy, work)
 
 
@@ -458,9 +464,8 @@ def pose_accelerations(robot: PaminsaModel, pose, pose_dot, tau_a) -> np.ndarray
     pose, pose_dot = as_single(pose, "pose"), as_single(pose_dot, "pose_dot")
     tau = _check_efforts(tau_a, 0.0)
     dyn = _PoseDynamics(robot, robot.default_workspace())
-    y = np.concatenate([pose, pose_dot, [0.0]])
-    dyn.start(y)
+    dyn.start(np.concatenate([pose, pose_dot, [0.0]]))
     m, d = robot.model, dyn.ws.data
-    _kernel.pose_stage(dyn.par, dyn.qmap, dyn.mpairs, pin.crba(m, d, dyn.q), pin.rnea(m, d, dyn.q, dyn.v, dyn.a0),
-                       tau, np.zeros(4), y, 4, 0.0, dyn.work, dyn.rk, dyn.rec)
+    _kernel.pose_stage(dyn.model, pin.crba(m, d, dyn.q), pin.rnea(m, d, dyn.q, dyn.v, dyn.a0), tau[None], 0, 4, 0.0,
+                       dyn.work)
     return dyn.rk[2, 4:8].copy()
