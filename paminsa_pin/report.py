@@ -26,15 +26,15 @@ from tqdm.auto import tqdm
 
 from . import simulation, trajectory
 from .balancing import balance
-from .document import Figure, Paragraph, Table, to_html, to_markdown
+from .document import Block, Figure, Paragraph, Table, to_html, to_markdown
 from .exceptions import ParameterError
 from .geometry import NOMINAL_POSE, REGULAR_REGION, regular_region_poses
 from .maps import TorqueMap, static_torque_map
-from .robot import Paminsa
 from .paper import PaperModel
 from .parameters import PaminsaParameters
 from .plots import ACTUATORS, default_vmax, efforts_figure, map_extrema, torque_map_figure
 from .report_note import MAP_TITLES, EngineSection, build_document, pct
+from .robot import Paminsa
 from .visualize import Viewer
 
 #: the specification's second reference pose S (x, y, θ, z), m and rad
@@ -73,7 +73,7 @@ def _mujoco_section(robot: Paminsa, traj, folder: Path) -> EngineSection:
          f"h = {mj['replay_timestep_s']:g} s, {rep.t[-1]:g} s): max |q_a − q_a,ref| [rad, rad, rad, m]"),
          *(f"{x:.1e}" for x in mj["replay_max_error"])),
     ]  # fmt: skip
-    blocks = [
+    blocks: list[Block] = [
         Paragraph("MuJoCo plays the role ADAMS plays in the paper: an independent engine reading the same "
                   "machine (exported as MJCF, `paminsa mjcf`), whose loops are closed by equality "
                   "constraints."),
@@ -93,12 +93,49 @@ def _mujoco_section(robot: Paminsa, traj, folder: Path) -> EngineSection:
                          errors={f"MuJoCo replay (RK4, h = {rep.timestep:g} s)": (rep.t, rep.error)})
 
 
+def _exudyn_section(robot: Paminsa, traj, folder: Path) -> EngineSection:
+    from . import exudyn_engine
+
+    results = exudyn_engine.validation_runs(robot, traj)  # 1 ms and 0.5 ms
+    ex = exudyn_engine.summary(results)
+    exudyn_engine.validation_figure(results, folder / "exudyn_validation.png")
+    rows = [
+        ((f"dt = {r['dt_s'] * 1e3:g} ms: largest |Δτ| / peak |τ| outside the {ex['window_s'] * 1e3:g}-ms windows "
+          "after each departure and arrival"), *(pct(x) for x in r["relative_error_outside_windows"]))
+        for r in ex["runs"]
+    ] + [
+        (f"dt = {r['dt_s'] * 1e3:g} ms: the same inside those windows (the quintic's jerk jumps there)",
+         *(pct(x) for x in r["relative_error_in_windows"]))
+        for r in ex["runs"]
+    ]  # fmt: skip
+    blocks: list[Block] = [
+        Paragraph(f"{ex['engine']} redoes the paper's own validation the ADAMS way: absolute coordinates, hard "
+                  "constraints (the " f"{ex['closure_rows']} independent closure rows), an index-3 DAE solved by "
+                  f"generalized-α (ρ∞ = {ex['spectral_radius']:g}, Newton tolerance {ex['newton_tolerance']:g}); "
+                  "motion drivers impose q_a(t) of the trajectory on M1–M4 and their reactions are the efforts."),
+        Table(("comparison", *ACTUATORS), rows,
+              caption="EXUDYN's imposed-motion efforts against paminsa-pin's inverse dynamics along the "
+                      "paper-like trajectory (error relative to each actuator's peak effort)."),
+        Figure("exudyn_validation.png", "Top: efforts of M1–M4 along the paper-like trajectory, paminsa-pin "
+               "(lines) and EXUDYN's motion-driver reactions at dt = 1 ms (markers), N·m for M1–M3 and N for M4. "
+               "Bottom: their difference relative to each actuator's peak at dt = 1 ms and 0.5 ms (log scale); "
+               "shaded, the 5 ms after each departure and arrival, where the quintic's jerk jumps.",
+               alt="EXUDYN validation"),
+    ]  # fmt: skip
+    a0 = results.agreements[0]
+    return EngineSection(ex, blocks,
+                         efforts={f"EXUDYN motion drivers (dt = {a0.run.settings.dt * 1e3:g} ms)": (a0.run.t,
+                                                                                                    a0.run.tau)})
+
+
 #: the optional engines: key → (section title, the module it needs, the pip extra, the function).
 #: Each runs when its module imports (or when named in ``run_report(engines=...)``); otherwise its
 #: section says it was skipped and why.
 ENGINES = {
     "mujoco": ("MuJoCo cross-validation (the role of ADAMS in the paper)", "mujoco", "mujoco",
                _mujoco_section),
+    "exudyn": ("EXUDYN: the paper's ADAMS check redone with motion drivers", "exudyn", "exudyn",
+               _exudyn_section),
 }
 
 
@@ -253,8 +290,11 @@ def _write(params, params_source, folder: Path, map_resolution, progress, engine
             n.setdefault("balancing", {})[key] = {"option": option, "d_m": d, "error": str(exc)}
             continue
         balanced[key] = Paminsa(bp)
+        added = bp.counterweights[0]
+        if added is None:  # balance() puts the same counterweight on every leg
+            raise RuntimeError(f"balance(option={option!r}, d={d}) left leg 1 without a counterweight")
         n.setdefault("balancing", {})[key] = {
-            "option": option, "d_m": d, "mass_per_leg_kg": bp.counterweights[0].mass,
+            "option": option, "d_m": d, "mass_per_leg_kg": added.mass,
             "added_mass_kg": bp.counterweight_mass, **_statics_check(balanced[key], check),
         }  # fmt: skip
     bar.update()
@@ -302,15 +342,16 @@ def _write(params, params_source, folder: Path, map_resolution, progress, engine
     bar.update()
 
     bar.set_postfix_str("engines")
-    sections = {}  # key -> EngineSection, or the reason it was skipped
+    sections: dict[str, EngineSection | str] = {}  # key -> EngineSection, or the reason it was skipped
     for key, (_, module, extra, run) in ENGINES.items():
         if engines is not None and key not in engines:
             sections[key] = "not requested (`run_report(engines=...)`)"
         elif not _installed(module):
             sections[key] = f"the `{module}` module is not installed (`pip install paminsa-pin[{extra}]`)"
         else:
-            sections[key] = run(robot, traj, folder)
-            n[key] = sections[key].summary
+            section = run(robot, traj, folder)
+            sections[key] = section
+            n[key] = section.summary
     n["engines_skipped"] = {k: v for k, v in sections.items() if isinstance(v, str)}
     bar.update()
 
@@ -352,7 +393,7 @@ def _write(params, params_source, folder: Path, map_resolution, progress, engine
     bar.update()
 
     bar.set_postfix_str("report")
-    for key, s in sections.items():
+    for s in sections.values():
         if isinstance(s, EngineSection):
             files.update({f.file.removesuffix(".png"): f.file for f in s.blocks if isinstance(f, Figure)})
     n["files"] = {**files, "report": "report.md", "html": "report.html"}
