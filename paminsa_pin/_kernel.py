@@ -55,24 +55,26 @@ NF = 13
 _R, _L5, _L8, _L4, _K, _L2, _LO, _HI, _MIN_X1 = range(9)
 _E, _GAMMA, _BOFF = 9, 15, 18  # e_k (3 × 2), γ_k (3), β_off,k (3)
 NOMINAL_SIGN = 21  # sign det ∂(θ1, θ2, θ3)/∂(x, y, θ) at H0 (geometry.nominal_sign), set by the caller
-NPAR = 22
+_RB = 22  # R_b, m: the platform turned beyond arccos(R_pl/R_b) is past the planar singularity
+NPAR = 23
 #: status bits, OR-ed over the samples; the last two are conservative (the caller checks exactly)
 NONFINITE, ON_AXIS, UNASSEMBLED, ILL_CONDITIONED, OTHER_MODE = 1, 2, 4, 8, 16
 _SURE_MODE = 1e8  # below this bound on the condition number, the sign of the kernel's determinant is sure
+_SURE_TURN = 1e-12  # relative margin of the kernel's R_b cos θ > R_pl (numpy's cosine may differ by an ulp)
 NSOURCES = 14  # per leg (β, X4, φ, ψ), then θ and Z (loop_rates.SOURCES)
 _MAP_TERMS = 2  # sources per tree joint, at most (tree_map)
 _MAP_OFFSET, _MAP_WRAP, _MAP_ACTUATOR = 2 * _MAP_TERMS, 2 * _MAP_TERMS + 1, 2 * _MAP_TERMS + 2
 ACTUATED_SOURCES = (0, 4, 8, 13)  # β_1, β_2, β_3, Z
 
 
-def parameter_vector(R_pl, l_B5, l_B8, l_B4, k, l_B2, rho_lo, rho_hi, min_x1, e, gamma, beta_off):
+def parameter_vector(R_pl, R_b, l_B5, l_B8, l_B4, k, l_B2, rho_lo, rho_hi, min_x1, e, gamma, beta_off):
     """The kernel's parameter vector (NPAR,): lengths m, ρ bounds m, angles rad (layout above)."""
     par = np.empty(NPAR)
     par[:_E] = R_pl, l_B5, l_B8, l_B4, k, l_B2, rho_lo, rho_hi, min_x1
     par[_E:_GAMMA] = np.asarray(e, float).ravel()
     par[_GAMMA:_BOFF] = gamma
     par[_BOFF:NOMINAL_SIGN] = beta_off
-    par[NOMINAL_SIGN] = 0.0
+    par[NOMINAL_SIGN], par[_RB] = 0.0, R_b
     return par
 
 
@@ -186,15 +188,18 @@ def _sample(par, p, pd, pdd, legs, grad, acc, rates):
 
 
 @_jit
-def _checks(par, grad, max_cond):
+def _checks(par, grad, th, max_cond):
     """The status bits of A = ∂(θ1, θ2, θ3)/∂(x, y, θ) (rows β_k of grad): ILL_CONDITIONED where
     ‖A‖_F ‖A⁻¹‖_F (≥ cond₂ A, ≤ 3 cond₂ A) exceeds ``max_cond``, OTHER_MODE where sign det A is
-    not the nominal one or is not sure."""
+    not the nominal one or is not sure, or where the platform (turned by ``th``, rad) may be past
+    the planar singularity, R_b cos θ ≤ R_pl (geometry.orientation_mask)."""
     bound, det = _condition_bound(grad)
     status = 0
     if not bound <= max_cond:
         status |= ILL_CONDITIONED
     if not (bound <= _SURE_MODE and (det > 0) == (par[NOMINAL_SIGN] > 0)):
+        status |= OTHER_MODE
+    if not math.cos(th) * par[_RB] > par[_R] * (1 + _SURE_TURN):
         status |= OTHER_MODE
     return status
 
@@ -236,7 +241,7 @@ def closed_forms(par, poses, pose_dot, pose_ddot, rates, max_cond):
         gi, ai = (grad[i], acc[i]) if rates else (g0, a0)
         status |= _sample(par, poses[i], pose_dot[i], pose_ddot[i], legs[i], gi, ai, rates)
         Z[i] = (poses[i, 3] + par[_L5]) / par[_K] + par[_L2]
-        status |= _checks(par, gi, max_cond)
+        status |= _checks(par, gi, poses[i, 2], max_cond)
     return status, legs, Z, grad, acc
 
 
@@ -407,7 +412,7 @@ def sample_state(par, max_cond, qmap, p, pd, pdd, work, with_map):
     legs = work[:_W_GRAD].reshape((3, NF))
     grad = work[_W_GRAD:_W_ACC].reshape((NSOURCES, 4))
     acc = work[_W_ACC:_W_Q]
-    status = _sample(par, p, pd, pdd, legs, grad, acc, True) | _checks(par, grad, max_cond)
+    status = _sample(par, p, pd, pdd, legs, grad, acc, True) | _checks(par, grad, p[2], max_cond)
     oq, ov, oa, _, oK, oE, _, _ = _offsets(nv)
     _tree_sample(qmap, p, pd, legs, (p[3] + par[_L5]) / par[_K] + par[_L2], grad, acc,
                  work[oq:ov], work[ov:oa], work[oa:oa + nv], True)

@@ -110,7 +110,7 @@ def test_single_sample_input_checks(robot):
 @given(pose=wide_pose)
 def test_kernel_flags_are_conservative(robot, pose):
     """Where numpy's condition number exceeds max_condition the kernel flags ILL_CONDITIONED, and
-    where numpy's working-mode sign differs from H0's it flags OTHER_MODE: never a miss."""
+    where geometry.working_mode_mask refuses the pose it flags OTHER_MODE: never a miss."""
     par, qmap = geometry.kernel_parameters(robot.params), kernel_maps(robot)[0]
     work = np.empty(_kernel.work_size(robot.nv))
     status = _kernel.sample_state(par, robot.max_condition, qmap, pose, np.zeros(4), np.zeros(4), work, True)
@@ -119,7 +119,7 @@ def test_kernel_flags_are_conservative(robot, pose):
     cond = geometry.actuation_condition(robot.params, pose[None])[0]
     if not cond <= robot.max_condition:
         assert status & _kernel.ILL_CONDITIONED
-    if geometry.working_mode_sign(robot.params, pose[None])[0] != geometry.nominal_sign(robot.params):
+    if not geometry.working_mode_mask(robot.params, pose[None])[0]:  # the sign, or turned past ±73.4°
         assert status & _kernel.OTHER_MODE
     if cond <= robot.max_condition / 3:  # the Frobenius bound is at most 3 cond: no false alarm
         assert not status & _kernel.ILL_CONDITIONED
