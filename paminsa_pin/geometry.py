@@ -76,8 +76,8 @@ def kernel_parameters(params: PaminsaParameters) -> np.ndarray:
     if hit is not None and hit[0] is params:
         return hit[1]
     lo, hi = params.rho_range
-    par = _kernel.parameter_vector(params.R_pl, params.R_b, params.l_B5, params.l_B8, params.l_B4, params.k, params.l_B2,
-                                   lo * (1 + _RHO_MARGIN), hi * (1 - _RHO_MARGIN), MIN_AXIS_DISTANCE,
+    par = _kernel.parameter_vector(params.R_pl, params.R_b, params.l_B5, params.l_B8, params.l_B4, params.k,
+                                   params.l_B2, lo * (1 + _RHO_MARGIN), hi * (1 - _RHO_MARGIN), MIN_AXIS_DISTANCE,
                                    axis_points(params), GAMMA, BETA_OFF)
     if len(_PAR_CACHE) >= 64:
         _PAR_CACHE.clear()
