@@ -52,7 +52,7 @@ def inverse_dynamics(robot: PaminsaModel, pose, pose_dot=None, pose_ddot=None, *
     ws = robot.default_workspace() if ws is None else ws
     m, d = robot.model, ws.data
     if method == "closed_form" and not return_forces:  # one sample: the single-sample path
-        s = CLOSED_FORM.sample(robot, pose, pose_dot, pose_ddot, working_mode=working_mode)
+        s = CLOSED_FORM.sample(robot, pose, pose_dot, pose_ddot, working_mode=working_mode, scratch=True)
         if s is not None:
             return s.actuator_efforts(pin.rnea(m, d, s.q[0], s.v[0], s.a[0])[None])[0]
     poses, single = as_batch(pose, "pose")

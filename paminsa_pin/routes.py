@@ -21,6 +21,8 @@ and registering it.
 
 from __future__ import annotations
 
+import functools
+import threading
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, ClassVar
@@ -116,36 +118,53 @@ class ClosedFormRoute(LoopRoute):
         return LoopState(r.q, r.v, r.a, r.E)
 
     def sample(self, robot: PaminsaModel, pose, pose_dot=None, pose_ddot=None, *,
-               working_mode: str = "nominal") -> LoopState | None:
+               working_mode: str = "nominal", scratch: bool = False) -> LoopState | None:
         """The :class:`LoopState` (N = 1) of one pose (4,) and its rates (4,) (m, rad and their
         rates; None or 0: zeros), or None where :meth:`states` must decide and word the error:
         input that is not one sample of 4 numbers, a pose the kernel flags (not finite, off the
         workspace, maybe singular or in another working mode), an unknown ``working_mode``.
 
         The same kernel as :meth:`states` (bit for bit the state of the same pose in a batch).
+        With ``scratch`` the state lives in the calling thread's buffer, valid until the thread's
+        next ``sample(..., scratch=True)`` (for efforts computed at once from it).
         """
         p, pd, pdd = one_sample(pose), one_sample(pose_dot, rate=True), one_sample(pose_ddot, rate=True)
         if p is None or pd is None or pdd is None or working_mode not in WORKING_MODES:
             return None
         qmap = kernel_maps(robot)[0]
-        nv = qmap.shape[0]
-        size, q, v, a, E = _LAYOUTS.get(nv) or _layout(nv)
-        work = np.empty(size)
+        work, s = _scratch(qmap.shape[0]) if scratch else _fresh(qmap.shape[0])
         status = _kernel.sample_state(kernel_parameters(robot.params), robot.max_condition, qmap, p, pd, pdd, work,
                                       True)
         if status & ~(_kernel.OTHER_MODE if working_mode == "any" else 0):
             return None
-        return LoopState(work[None, q], work[None, v], work[None, a], work[E].reshape(1, nv, 4))
+        return s
 
 
-#: per tree size nv: a one-sample kernel buffer's size and where q, v, a, E lie in it
-_LAYOUTS: dict[int, tuple] = {}
+def _fresh(nv: int) -> tuple[np.ndarray, LoopState]:
+    """A one-sample kernel buffer and the :class:`LoopState` (N = 1) viewing its q, v, a, E."""
+    size, q, v, a, E = _layout(nv)
+    work = np.empty(size)
+    return work, LoopState(work[None, q], work[None, v], work[None, a], work[E].reshape(1, nv, 4))
 
 
-def _layout(nv: int) -> tuple:
+@functools.cache
+def _layout(nv: int) -> tuple[int, slice, slice, slice, slice]:
+    """A one-sample kernel buffer's size and where q, v, a, E lie in it."""
     where = _kernel.work_slices(nv)
-    _LAYOUTS[nv] = (_kernel.work_size(nv), *(where[k][0] for k in ("q", "v", "a", "E")))
-    return _LAYOUTS[nv]
+    return (_kernel.work_size(nv), *(where[k][0] for k in ("q", "v", "a", "E")))
+
+
+_THREAD = threading.local()  # per thread: {nv: _fresh(nv)}, the scratch buffers of ClosedFormRoute.sample
+
+
+def _scratch(nv: int) -> tuple[np.ndarray, LoopState]:
+    buffers = getattr(_THREAD, "buffers", None)
+    if buffers is None:
+        buffers = _THREAD.buffers = {}
+    hit = buffers.get(nv)
+    if hit is None:
+        hit = buffers[nv] = _fresh(nv)
+    return hit
 
 
 class ConstraintRoute(LoopRoute):

@@ -108,7 +108,7 @@ def static_torques(robot: PaminsaModel, pose, payload: Payload | None = None, *,
     """
     ws = robot.default_workspace() if ws is None else ws
     if method == "closed_form" and payload is None:  # one pose: the single-sample path
-        s = CLOSED_FORM.sample(robot, pose, working_mode=working_mode)
+        s = CLOSED_FORM.sample(robot, pose, working_mode=working_mode, scratch=True)
         if s is not None:
             return s.actuator_efforts(pin.computeGeneralizedGravity(robot.model, ws.data, s.q[0])[None])[0]
     poses, single = as_batch(pose, "pose")

@@ -160,3 +160,17 @@ def test_cache_directory_fallback(monkeypatch, tmp_path):
     monkeypatch.setattr(numba.config, "CACHE_DIR", str(tmp_path))  # a user's NUMBA_CACHE_DIR is kept
     _kernel._ensure_cache_dir()
     assert str(tmp_path) == numba.config.CACHE_DIR
+
+
+def test_single_samples_from_many_threads(robot, random_poses):
+    """The single-sample path's scratch buffers are per thread: eight threads, the serial results."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    pd, pdd = random_rates(len(random_poses), seed=23)
+    args = list(zip(random_poses, pd, pdd))
+    serial = [robot.inverse_dynamics(*a) for a in args]
+    with ThreadPoolExecutor(8) as pool:
+        threaded = list(pool.map(lambda a: robot.inverse_dynamics(*a), args))
+        statics = list(pool.map(robot.static_torques, random_poses))
+    assert np.array_equal(threaded, serial)
+    assert np.array_equal(statics, [robot.static_torques(p) for p in random_poses])
