@@ -40,6 +40,7 @@ from .paper import PaperModel
 from .parameters import COUNTERWEIGHT_LOCATIONS, PaminsaParameters
 from .robot import Paminsa
 from .statics import Payload
+from .study.cli import add_parser as add_study
 
 _UNITS = {
     "length": {"": 1.0, "m": 1.0, "cm": 1e-2, "mm": 1e-3},
@@ -449,7 +450,8 @@ def add_mjcf(sub):
 
 
 #: one function per subcommand, ``add(subparsers)``, in the order of ``paminsa --help``
-SUBCOMMANDS = [add_report, add_ik, add_statics, add_balance, add_dynamics, add_view, add_urdf, add_mjcf]
+SUBCOMMANDS = [add_report, add_ik, add_statics, add_balance, add_dynamics, add_view, add_urdf, add_mjcf,
+               add_study]
 
 
 def build_parser() -> argparse.ArgumentParser:
