@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from . import _kernel
+from . import _kernel, _pose_kernel
 from .geometry import BETA_OFF, check_legs, kernel_parameters
 from .model import SOURCES
 
@@ -58,12 +58,12 @@ _MAPS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 def kernel_maps(robot: PaminsaModel) -> tuple[np.ndarray, np.ndarray]:
     """The robot's tree map (:func:`paminsa_pin._kernel.tree_map` of its ``source_map`` and
-    :func:`configuration_map`) and mass-matrix pattern (:func:`paminsa_pin._kernel.mass_pattern`),
+    :func:`configuration_map`) and mass-matrix pattern (:func:`paminsa_pin._pose_kernel.mass_pattern`),
     built once per robot."""
     maps = _MAPS.get(robot)
     if maps is None:
         maps = _MAPS[robot] = (_kernel.tree_map(robot.source_map, *configuration_map(robot), robot.actuated_v),
-                               _kernel.mass_pattern(robot.model))
+                               _pose_kernel.mass_pattern(robot.model))
     return maps
 
 

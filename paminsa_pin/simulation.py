@@ -30,7 +30,7 @@ import pinocchio as pin
 import scipy.interpolate
 import scipy.linalg
 
-from . import _kernel, closures
+from . import _kernel, _pose_kernel, closures
 from ._arrays import as_single
 from .dynamics import reduced_mass_matrix
 from .exceptions import PaminsaError
@@ -71,7 +71,7 @@ class SimulationResult:
 
 class _PoseDynamics:
     """The equations of motion in the pose p (see the module), with one buffer ``work``
-    (:func:`paminsa_pin._kernel.stage_size`): ``q``, ``v``, ``a0`` (nv,) the tree state of the
+    (:func:`paminsa_pin._pose_kernel.stage_size`): ``q``, ``v``, ``a0`` (nv,) the tree state of the
     stage being evaluated (a₀ = K̇ ṗ, the tree acceleration at p̈ = 0), ``y`` the state
     (p, ṗ, work of the actuators), ``rk`` the RK4 rows, ``rec`` the applied τ and T, ``cmd`` the
     acceleration command on q_a."""
@@ -80,9 +80,9 @@ class _PoseDynamics:
         self.robot, self.ws = robot, ws
         self.par = kernel_parameters(robot.params)
         self.qmap, mpairs = kernel_maps(robot)
-        self.model = _kernel.pack_model(self.par, self.qmap, mpairs)
-        self.work = np.zeros(_kernel.stage_size(robot.nv))
-        views = _kernel.work_views(self.work, robot.nv) | _kernel.stage_views(self.work, robot.nv)
+        self.model = _pose_kernel.pack_model(self.par, self.qmap, mpairs)
+        self.work = np.zeros(_pose_kernel.stage_size(robot.nv))
+        views = _kernel.work_views(self.work, robot.nv) | _pose_kernel.stage_views(self.work, robot.nv)
         self.legs, self.grad, self.q, self.v, self.a0 = (views[k] for k in ("legs", "grad", "q", "v", "a"))
         self.y, self.rk, self.rec, self.cmd = (views[k] for k in ("y", "rk", "rec", "cmd"))
         self._calcs = [(cm.calc, cd) for cm, cd in zip(robot.constraint_models, ws.constraint_datas)]
@@ -112,7 +112,7 @@ class _PoseDynamics:
         for calc, cd in self._calcs:
             calc(m, d, cd)
         errors = np.concatenate([cd.constraint_position_error for _, cd in self._calcs], out=self._errors)
-        return _kernel.max_abs(errors)
+        return _pose_kernel.max_abs(errors)
 
 
 class _KKTDynamics:
@@ -359,7 +359,7 @@ def _pose_run(robot, ws, efforts, table, initial_state, grid, dt, reference, gai
     out_q, out_v, out_tau = np.empty((M, robot.nq)), np.empty((M, robot.nv)), np.empty((M, 4))
     residual, energy, work = np.empty(M), np.empty(M), np.empty(M)
     m, d, world = robot.model, ws.data, pin.Convention.WORLD
-    crba, rnea, potential, stage_fn = pin.crba, pin.rnea, pin.computePotentialEnergy, _kernel.pose_stage
+    crba, rnea, potential, stage_fn = pin.crba, pin.rnea, pin.computePotentialEnergy, _pose_kernel.pose_stage
     model, buf, q, v, a0, y, rec, cmd = dyn.model, dyn.work, dyn.q, dyn.v, dyn.a0, dyn.y, dyn.rec, dyn.cmd
     tau = table.reshape(-1, 4) if table is not None else np.empty((1, 4))  # row 3 n + column: step n's stage
     times = grid.tolist()
@@ -395,7 +395,7 @@ _NEXT_COLUMN = (1, 1, 2, 2)
 
 
 def _rk4(rhs, y, grid: np.ndarray, dt: float, record) -> None:
-    """Fixed-step RK4 (:func:`paminsa_pin._kernel.rk4_update`): ``rhs(n, stage, column, y) -> dy/dt``
+    """Fixed-step RK4 (:func:`paminsa_pin._pose_kernel.rk4_update`): ``rhs(n, stage, column, y) -> dy/dt``
     at the stage time ``grid[n, column]``; ``record(n)`` after the first stage of every step."""
     rk = np.empty((2, y.shape[0]))
     rk[0] = y
@@ -406,7 +406,7 @@ def _rk4(rhs, y, grid: np.ndarray, dt: float, record) -> None:
             if stage in (0, 4):
                 record(n)
             if stage < 4:
-                _kernel.rk4_update(y, k, stage, dt, rk)
+                _pose_kernel.rk4_update(y, k, stage, dt, rk)
         if not math.isfinite(y.sum()):
             raise FloatingPointError(f"simulation diverged at t = {grid[n, 2]:.6g} s")
 
@@ -466,6 +466,6 @@ def pose_accelerations(robot: PaminsaModel, pose, pose_dot, tau_a) -> np.ndarray
     dyn = _PoseDynamics(robot, robot.default_workspace())
     dyn.start(np.concatenate([pose, pose_dot, [0.0]]))
     m, d = robot.model, dyn.ws.data
-    _kernel.pose_stage(dyn.model, pin.crba(m, d, dyn.q), pin.rnea(m, d, dyn.q, dyn.v, dyn.a0), tau[None], 0, 4, 0.0,
-                       dyn.work)
+    _pose_kernel.pose_stage(dyn.model, pin.crba(m, d, dyn.q), pin.rnea(m, d, dyn.q, dyn.v, dyn.a0), tau[None], 0, 4,
+                            0.0, dyn.work)
     return dyn.rk[2, 4:8].copy()

@@ -1,0 +1,259 @@
+"""The pose dynamics of the simulator, compiled (numba): M_p p̈ = J_aᵀ τ − h_p and one RK4 stage.
+
+The state is (p, ṗ, work of the actuators); one :func:`pose_stage` call takes Pinocchio's mass
+matrix and rnea(q, v, K̇ ṗ) at a stage's tree state, forms M_p = Kᵀ M K and h_p = Kᵀ h with
+K = ∂q/∂p from the closed forms (:mod:`paminsa_pin._kernel`), solves for p̈ (4×4 Cholesky),
+advances the RK4 bookkeeping and rebuilds the next stage's tree state exactly, in one call.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._kernel import (
+    _MAP_ACTUATOR,
+    _MAP_TERMS,
+    _W_ACC,
+    _W_GRAD,
+    ACTUATED_SOURCES,
+    NPAR,
+    NSOURCES,
+    _jit,
+    _offsets,
+    sample_state,
+    work_size,
+)
+
+
+@_jit
+def _solve3_transposed(A, b):
+    """x with Aᵀ x = b for a 3×3 A, by Gaussian elimination with partial pivoting."""
+    m = np.empty((3, 4))
+    for i in range(3):
+        for j in range(3):
+            m[i, j] = A[j, i]
+        m[i, 3] = b[i]
+    for col in range(3):
+        piv = col
+        for r in range(col + 1, 3):
+            if abs(m[r, col]) > abs(m[piv, col]):
+                piv = r
+        if piv != col:
+            for j in range(4):
+                m[col, j], m[piv, j] = m[piv, j], m[col, j]
+        inv = 1.0 / m[col, col]
+        for r in range(col + 1, 3):
+            f = m[r, col] * inv
+            for j in range(col + 1, 4):
+                m[r, j] -= f * m[col, j]
+    x = np.empty(3)
+    for i in range(2, -1, -1):
+        t = m[i, 3]
+        for j in range(i + 1, 3):
+            t -= m[i, j] * x[j]
+        x[i] = t / m[i, i]
+    return x
+
+
+def mass_pattern(model) -> np.ndarray:
+    """The (i, r), i ≤ r, where the joint-space mass matrix of a tree of 1-DOF joints can be
+    non-zero (one joint supports the other), (npairs, 2) int."""
+    pairs = {(min(model.idx_vs[a], model.idx_vs[j]), max(model.idx_vs[a], model.idx_vs[j]))
+             for j in range(1, model.njoints) for a in model.supports[j] if a > 0}
+    if any(model.nvs[j] != 1 for j in range(1, model.njoints)):
+        raise ValueError("the pose dynamics take trees of 1-DOF joints")
+    return np.array(sorted(pairs), dtype=np.int64)
+
+
+@_jit
+def _pose_dynamics(qmap, mpairs, work, M, h, tau_ff, y, state, deriv):
+    """The equations of motion in the pose p of one state (p, ṗ) = ``state[:8]``:
+    M_p p̈ = J_aᵀ τ − h_p.
+
+    ``work`` the state's :func:`sample_state` buffer (its grad: K = C grad = ∂q/∂p, J_a the rows
+    :data:`ACTUATED_SOURCES`; the applied τ is written into its tau), ``qmap`` (:func:`tree_map`),
+    ``M`` (nv, nv) the tree's mass matrix (its upper triangle at ``mpairs``, :func:`mass_pattern`,
+    read), ``h`` (nv,) = rnea(q, v, K̇ ṗ) N·m and N, ``tau_ff`` (4,) efforts, ``y`` (4,) an
+    acceleration command on q_a (rad/s², m/s²) added through the reduced mass
+    M_a = J_a⁻ᵀ M_p J_a⁻¹: τ = τ_ff + M_a y; M_p = Kᵀ M K, h_p = Kᵀ h. Writes the time derivative
+    of the state (p, ṗ, work of the actuators) into ``deriv`` (9,): (ṗ, p̈, τ · q̇_a) with
+    q̇_a = J_a ṗ. Returns the kinetic energy T = ½ ṗᵀ M_p ṗ (J).
+    """
+    nv = qmap.shape[0]
+    grad = work[_W_GRAD:_W_ACC].reshape((NSOURCES, 4))
+    _, _, _, otau, oK, _, oMK, osmall = _offsets(nv)
+    tau = work[otau:oK]
+    K = work[oK:oK + 4 * nv].reshape((nv, 4))
+    MK = work[oMK:osmall].reshape((nv, 4))
+    small = work[osmall:]
+    Mp, L = small[:16].reshape((4, 4)), small[16:32].reshape((4, 4))
+    rhs, z, u, w = small[32:36], small[36:40], small[40:44], small[44:48]
+    pose_dot = state[4:8]
+    for row in range(nv):
+        for j in range(4):
+            K[row, j] = MK[row, j] = 0.0
+        for e in range(_MAP_TERMS):
+            src = int(qmap[row, 2 * e])
+            if src >= 0:
+                for j in range(4):
+                    K[row, j] += qmap[row, 2 * e + 1] * grad[src, j]
+    for e in range(mpairs.shape[0]):
+        i, r = int(mpairs[e, 0]), int(mpairs[e, 1])
+        m = M[i, r]
+        for j in range(4):
+            MK[i, j] += m * K[r, j]
+        if i != r:
+            for j in range(4):
+                MK[r, j] += m * K[i, j]
+    for i in range(4):
+        for j in range(i, 4):
+            x = 0.0
+            for r in range(nv):
+                x += K[r, i] * MK[r, j]
+            Mp[i, j] = Mp[j, i] = x
+        x = 0.0
+        for r in range(nv):
+            x += K[r, i] * h[r]
+        rhs[i] = -x
+    tau[:] = tau_ff
+    if y[0] != 0.0 or y[1] != 0.0 or y[2] != 0.0 or y[3] != 0.0:
+        A = np.empty((3, 3))
+        for r in range(3):
+            for j in range(3):
+                A[r, j] = grad[4 * r, j]
+        u[:3] = _solve3_transposed(A.T.copy(), y[:3].copy())  # J_a u = y
+        u[3] = y[3] / grad[13, 3]
+        for i in range(4):
+            w[i] = 0.0
+            for j in range(4):
+                w[i] += Mp[i, j] * u[j]
+        tau[:3] += _solve3_transposed(A, w[:3].copy())  # M_a y = J_a⁻ᵀ M_p u
+        tau[3] += w[3] / grad[13, 3]
+    for j in range(4):  # J_aᵀ τ
+        x = tau[3] * grad[13, j]
+        for r in range(3):
+            x += grad[4 * r, j] * tau[r]
+        rhs[j] += x
+    for i in range(4):  # Cholesky factor of M_p (symmetric positive definite)
+        for j in range(i + 1):
+            x = Mp[i, j]
+            for r in range(j):
+                x -= L[i, r] * L[j, r]
+            L[i, j] = math.sqrt(x) if i == j else x / L[j, j]
+    for i in range(4):
+        x = rhs[i]
+        for j in range(i):
+            x -= L[i, j] * z[j]
+        z[i] = x / L[i, i]
+    for i in range(3, -1, -1):  # p̈ into deriv[4:8]
+        x = z[i]
+        for j in range(i + 1, 4):
+            x -= L[j, i] * deriv[4 + j]
+        deriv[4 + i] = x / L[i, i]
+    T = power = 0.0
+    for i in range(4):
+        deriv[i] = pose_dot[i]
+        qa_dot = 0.0
+        for j in range(4):
+            T += 0.5 * pose_dot[i] * Mp[i, j] * pose_dot[j]
+            qa_dot += grad[ACTUATED_SOURCES[i], j] * pose_dot[j]
+        power += tau[i] * qa_dot
+    deriv[8] = power
+    return T
+
+
+# ----------------------------------------------------------------- RK4
+@_jit
+def rk4_update(y, k, stage, dt, rk):
+    """Classical RK4 bookkeeping after the derivative ``k`` of stage 0–3 of a step from ``y``.
+
+    ``rk`` (≥ 2, n): rk[0] the next stage's input state (after stage 3: the new y, also written
+    into ``y``), rk[1] the running sum k1 + 2 k2 + 2 k3 + k4."""
+    if stage == 0:
+        rk[1, :] = k
+    elif stage < 3:
+        rk[1, :] += 2 * k
+    else:
+        rk[1, :] += k
+    c = dt / 2 if stage < 2 else dt
+    if stage < 3:
+        for i in range(y.shape[0]):
+            rk[0, i] = y[i] + c * k[i]
+    else:
+        for i in range(y.shape[0]):
+            y[i] += dt / 6 * rk[1, i]
+        rk[0, :] = y
+
+
+def pack_model(par, qmap, mpairs) -> np.ndarray:
+    """The constant inputs of :func:`pose_stage` in one array (one argument, a cheaper call):
+    (nv, npairs), the parameter vector, the tree map (nv, 7) and the mass pattern (npairs, 2)."""
+    return np.concatenate([[qmap.shape[0], mpairs.shape[0]], par, qmap.ravel(), mpairs.ravel()]).astype(float)
+
+
+@_jit
+def _unpack(model):
+    nv, npairs = int(model[0]), int(model[1])
+    o = 2 + NPAR
+    qmap = model[o:o + nv * (_MAP_ACTUATOR + 1)].reshape((nv, _MAP_ACTUATOR + 1))
+    o += nv * (_MAP_ACTUATOR + 1)
+    return model[2:2 + NPAR], qmap, model[o:o + 2 * npairs].reshape((npairs, 2))
+
+
+_STATE = 9 + 4 * 9 + 5 + 4  # y, RK4's rows (4, 9), the record (τ, T), the command: pose_stage's tail of work
+
+
+def stage_size(nv: int) -> int:
+    """Length of a :func:`pose_stage` buffer: a one-sample buffer, then ``stage_views``."""
+    return work_size(nv) + _STATE
+
+
+def stage_views(work: np.ndarray, nv: int) -> dict[str, np.ndarray]:
+    """The tail of a :func:`pose_stage` buffer: y (9,) = (p, ṗ, work of the actuators), rk
+    (4, 9) (:func:`rk4_update`'s rows, the stage's derivative, zeros), rec (5,) = (τ, T) of the
+    last record, cmd (4,) the acceleration command on q_a."""
+    o = work_size(nv)
+    return {"y": work[o:o + 9], "rk": work[o + 9:o + 45].reshape(4, 9), "rec": work[o + 45:o + 50],
+            "cmd": work[o + 50:o + 54]}
+
+
+@_jit
+def pose_stage(model, M, h, efforts, i, stage, dt, work):
+    """One RK4 stage of the equations of motion in the pose, state y = (p, ṗ, work) (9,).
+
+    ``model`` from :func:`pack_model`; ``work`` (:func:`stage_size`) holds the tree state of the
+    stage's input rk[0] (:func:`sample_state`) and the tail of :func:`stage_views`; ``M`` and
+    ``h`` are Pinocchio's mass matrix and rnea(q, v, K̇ ṗ) there, ``efforts[i]`` (4,) the stage's
+    efforts τ_ff, cmd the command of :func:`_pose_dynamics`. Stage 0 writes the applied τ and T
+    into rec; stages 0–3 then advance :func:`rk4_update` and leave the next stage's tree state in
+    ``work`` (stage 4: the derivative only, for the record of the last state). Returns the status
+    bits of the next stage's state."""
+    par, qmap, mpairs = _unpack(model)
+    nv = qmap.shape[0]
+    o = work_size(nv)
+    y, rk = work[o:o + 9], work[o + 9:o + 45].reshape((4, 9))
+    rec, cmd = work[o + 45:o + 50], work[o + 50:o + 54]
+    k = rk[2]
+    T = _pose_dynamics(qmap, mpairs, work, M, h, efforts[i], cmd, rk[0], k)
+    if stage == 0 or stage == 4:
+        otau = _offsets(nv)[3]
+        rec[:4] = work[otau:otau + 4]
+        rec[4] = T
+    if stage == 4:
+        return 0
+    rk4_update(y, k, stage, dt, rk)
+    x = rk[0]
+    return sample_state(par, np.inf, qmap, x[:4], x[4:8], rk[3, :4], work, False)
+
+
+@_jit
+def max_abs(x):
+    """max |x_i| of a vector (NaN if any x_i is)."""
+    out = 0.0
+    for i in range(x.shape[0]):
+        a = abs(x[i])
+        if not a <= out:
+            out = a
+    return out
