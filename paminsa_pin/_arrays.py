@@ -43,6 +43,26 @@ def as_single(value, name: str = "pose") -> np.ndarray:
     return arr[0]
 
 
+_ZEROS = np.zeros(4)
+_ZEROS.flags.writeable = False
+
+
+def one_sample(value, *, rate: bool = False) -> np.ndarray | None:
+    """``value`` as one sample of shape (4,) (floats, not copied when already so), or None
+    where it is not (a batch, another shape, not numeric): the cheap check of the single-sample
+    paths, whose kernel then refuses non-finite values. With ``rate``, None and 0 mean zeros
+    (as in :func:`broadcast_rates`)."""
+    if type(value) is np.ndarray and value.dtype == np.float64:
+        return value if value.shape == (4,) else None
+    if rate and (value is None or (np.isscalar(value) and value == 0)):
+        return _ZEROS
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        return None
+    return arr if arr.shape == (4,) else None
+
+
 def like_input(result: np.ndarray, single: bool) -> np.ndarray:
     """Undo :func:`as_batch`'s leading axis for a single sample."""
     return result[0] if single else result

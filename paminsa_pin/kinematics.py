@@ -13,18 +13,19 @@ import numpy as np
 import pinocchio as pin
 import scipy.linalg
 
-from . import closures
+from . import _kernel, closures
 from ._arrays import as_batch, like_input, worded_for
 from .exceptions import ConvergenceError, SingularityError, WorkspaceError
 from .geometry import (
-    LegGeometry,
     actuation_condition,
+    check_legs,
     check_nominal,
     direct_geometry,
-    leg_geometry,
+    kernel_parameters,
     valid_modes,
     wrap,
 )
+from .loop_rates import kernel_maps
 
 if TYPE_CHECKING:
     from .model import PaminsaModel, Workspace
@@ -47,26 +48,17 @@ def check_regular(robot: PaminsaModel, poses: np.ndarray, J_a: np.ndarray | None
         )
 
 
-def tree_configurations(robot: PaminsaModel, poses: np.ndarray, g: LegGeometry | None = None) -> np.ndarray:
+def tree_configurations(robot: PaminsaModel, poses: np.ndarray) -> np.ndarray:
     """Tree configurations (N, nq) for checked poses (N, 4) (m, rad); see :func:`configuration`.
 
-    ``g`` is the poses' :func:`~paminsa_pin.geometry.leg_geometry` if already computed.
+    The closed form (specification §4) placed by the kernel (:mod:`paminsa_pin._kernel`, the map
+    of :func:`paminsa_pin.loop_rates.kernel_maps`): joints 10 and 2 at θ_k, slider 8' at X4,
+    pins 8 at φ (B8) and ψ (B7), pin 9 at ψ − φ, pin 7 at φ − ψ; leg 1's joint 5 at −ψ_1 and
+    joint 6 at θ − β_1; joint 1 (M4) at Z. Raises like :func:`~paminsa_pin.geometry.leg_geometry`.
     """
-    g = leg_geometry(robot.params, poses) if g is None else g
-    qi = robot.q_index
-    q = np.zeros((poses.shape[0], robot.nq))
-    q[:, qi["joint1"]] = g.Z
-    for k in range(3):
-        leg = f"leg{k + 1}_"
-        q[:, qi[leg + "joint10"]] = g.theta[:, k]
-        q[:, qi[leg + "joint2"]] = g.theta[:, k]
-        q[:, qi[leg + "joint8p"]] = g.X4[:, k]
-        q[:, qi[leg + "joint8_B8"]] = g.phi[:, k]
-        q[:, qi[leg + "joint8_B7"]] = g.psi[:, k]
-        q[:, qi[leg + "joint9"]] = wrap(g.psi[:, k] - g.phi[:, k])
-        q[:, qi[leg + "joint7"]] = wrap(g.phi[:, k] - g.psi[:, k])
-    q[:, qi["leg1_joint5"]] = -g.psi[:, 0]
-    q[:, qi["leg1_joint6"]] = wrap(poses[:, 2] - g.beta[:, 0])
+    status, legs, q = _kernel.configurations(kernel_parameters(robot.params), kernel_maps(robot)[0],
+                                             np.ascontiguousarray(poses, dtype=float))
+    check_legs(robot.params, legs, status)
     return q
 
 

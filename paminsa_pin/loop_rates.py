@@ -1,4 +1,4 @@
-"""Closed-form rates of the tree on the closed loop: K = ∂q/∂p, v = K ṗ, a = K p̈ + K̇ ṗ.
+"""Closed-form states of the tree on the closed loop: q(p), K = ∂q/∂p, v = K ṗ, a = K p̈ + K̇ ṗ.
 
 Every tree joint is a closed-form function q(p) of the platform pose p = (x, y, θ, z)
 (:func:`paminsa_pin.kinematics.tree_configurations`, specification §4). This module
@@ -19,12 +19,14 @@ det G = l_B8 l_B4 sin(ψ − φ), non-zero inside the workspace (the pantograph 
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .geometry import GAMMA, LegGeometry, leg_geometry, p5_rates, polar_rates
+from . import _kernel, _pose_kernel
+from .geometry import BETA_OFF, check_legs, kernel_parameters
 from .model import SOURCES
 
 if TYPE_CHECKING:
@@ -32,30 +34,71 @@ if TYPE_CHECKING:
 
 #: the sources that are the actuated coordinates (θ1, θ2, θ3, Z), up to constants
 _ACTUATED = [SOURCES.index(name) for name in ("beta0", "beta1", "beta2", "Z")]
-_DZ = np.array([0.0, 0.0, 0.0, 1.0])  # ∂z/∂p
+if tuple(_ACTUATED) != _kernel.ACTUATED_SOURCES or len(SOURCES) != _kernel.NSOURCES:
+    raise ImportError("paminsa_pin._kernel's source layout differs from model.SOURCES")
+
+
+def configuration_map(robot: PaminsaModel) -> tuple[np.ndarray, np.ndarray]:
+    """``(offset, wrapped)``, each (nq,): the tree configuration is q = C s + offset, wrapped to
+    (−π, π] where ``wrapped`` (C the robot's ``source_map``, s the :data:`SOURCES`' values;
+    offsets rad, the β offsets of joints 10 and 2), as the closed form places the tree."""
+    offset, wrapped = np.zeros(robot.nq), np.zeros(robot.nq, dtype=bool)
+    qi = robot.q_index
+    for k in range(3):
+        for joint in ("joint10", "joint2"):
+            offset[qi[f"leg{k + 1}_{joint}"]] = -BETA_OFF[k]
+        for joint in ("joint10", "joint2", "joint9", "joint7"):
+            wrapped[qi[f"leg{k + 1}_{joint}"]] = True
+    wrapped[qi["leg1_joint6"]] = True
+    return offset, wrapped
+
+
+_MAPS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def kernel_maps(robot: PaminsaModel) -> tuple[np.ndarray, np.ndarray]:
+    """The robot's tree map (:func:`paminsa_pin._kernel.tree_map` of its ``source_map`` and
+    :func:`configuration_map`) and mass-matrix pattern (:func:`paminsa_pin._pose_kernel.mass_pattern`),
+    built once per robot."""
+    maps = _MAPS.get(robot)
+    if maps is None:
+        maps = _MAPS[robot] = (_kernel.tree_map(robot.source_map, *configuration_map(robot), robot.actuated_v),
+                               _pose_kernel.mass_pattern(robot.model))
+    return maps
 
 
 @dataclass(frozen=True)
 class LoopRates:
-    """Closed-form tree rates of N poses.
+    """Closed-form tree states of N poses.
 
     Attributes
     ----------
+    q : numpy.ndarray, shape (N, nq)
+        Tree configurations on the loop (rad, m).
     grad : numpy.ndarray, shape (N, 14, 4)
         ∂s/∂p of the :data:`SOURCES` s; ``K = source_map @ grad`` (see :attr:`K`).
     v, a : numpy.ndarray, shape (N, nv)
         Tree velocity K ṗ and acceleration K p̈ + K̇ ṗ (rad/s, m/s; rad/s², m/s²).
+    E : numpy.ndarray, shape (N, nv, 4)
+        E = K J_a⁻¹ = ∂q/∂q_a, exactly the identity on the actuated joints.
     J_a : numpy.ndarray, shape (N, 4, 4)
         ∂q_a/∂p (the rows of ``grad`` of β_k and Z; equal to ``geometry.actuation_jacobian``).
     C : numpy.ndarray, shape (nv, 14)
         The robot's ``source_map``.
+    status : int
+        The kernel's conservative flags left to the caller: ``_kernel.ILL_CONDITIONED`` (some
+        pose may exceed ``robot.max_condition``), ``_kernel.OTHER_MODE`` (some pose may be
+        outside the nominal working mode).
     """
 
+    q: np.ndarray
     grad: np.ndarray
     v: np.ndarray
     a: np.ndarray
+    E: np.ndarray
     J_a: np.ndarray
     C: np.ndarray
+    status: int
 
     @property
     def K(self) -> np.ndarray:
@@ -63,49 +106,14 @@ class LoopRates:
         return np.matmul(self.C, self.grad)
 
 
-def loop_rates(robot: PaminsaModel, poses: np.ndarray, pose_dot: np.ndarray, pose_ddot: np.ndarray, *,
-               g: LegGeometry | None = None) -> LoopRates:
-    """Closed-form rates of the tree for checked poses (N, 4) and their rates (N, 4) (see module).
+def loop_rates(robot: PaminsaModel, poses: np.ndarray, pose_dot: np.ndarray, pose_ddot: np.ndarray) -> LoopRates:
+    """Closed-form tree states of checked poses (N, 4) and their rates (N, 4) (see module).
 
-    ``g`` is the poses' :func:`~paminsa_pin.geometry.leg_geometry` if already computed (it
-    raises for poses outside the workspace).
+    The formulas are the compiled kernel's (:func:`paminsa_pin._kernel.tree_states`); raises like
+    :func:`~paminsa_pin.geometry.leg_geometry` for poses outside the workspace.
     """
-    p = robot.params
-    n = poses.shape[0]
-    g = leg_geometry(p, poses) if g is None else g
-    d, dd, ddd = p5_rates(p, poses, pose_dot, pose_ddot)
-    _, X1_ddot, _, beta_ddot = polar_rates(d, dd, ddd)
-    # ∂d/∂p: d = (x, y) + R_pl (cos, sin)(θ + γ_k) − e_k
-    ang = poses[:, 2][:, None] + GAMMA[None, :]
-    D = np.zeros((n, 3, 2, 4))
-    D[..., 0, 0] = D[..., 1, 1] = 1.0
-    D[..., 0, 2], D[..., 1, 2] = -p.R_pl * np.sin(ang), p.R_pl * np.cos(ang)
-    r2 = (d**2).sum(-1)[..., None]
-    grad_X1 = (d[..., 0, None] * D[..., 0, :] + d[..., 1, None] * D[..., 1, :]) / np.sqrt(r2)
-    grad_beta = (d[..., 0, None] * D[..., 1, :] - d[..., 1, None] * D[..., 0, :]) / r2
-    cu = p.k / (p.k - 1)  # u = X1 − X4 = cu X1; ∂w/∂p = ∂z5/∂p = _DZ
-    # the pantograph's arms: G⁻¹ = [[l4 cψ, l4 sψ], [−l8 cφ, −l8 sφ]] / (l8 l4 sin(ψ − φ))
-    cphi, sphi, cpsi, spsi = np.cos(g.phi), np.sin(g.phi), np.cos(g.psi), np.sin(g.psi)
-    l8, l4 = p.l_B8, p.l_B4
-    sd = np.sin(g.psi - g.phi)
-    grad_phi = (cpsi[..., None] * cu * grad_X1 + spsi[..., None] * _DZ) / (l8 * sd)[..., None]
-    grad_psi = -(cphi[..., None] * cu * grad_X1 + sphi[..., None] * _DZ) / (l4 * sd)[..., None]
-    phi_dot = (grad_phi * pose_dot[:, None, :]).sum(-1)
-    psi_dot = (grad_psi * pose_dot[:, None, :]).sum(-1)
-    ru = cu * X1_ddot + l8 * cphi * phi_dot**2 + l4 * cpsi * psi_dot**2
-    rw = pose_ddot[:, 3][:, None] + l8 * sphi * phi_dot**2 + l4 * spsi * psi_dot**2
-    phi_ddot = (cpsi * ru + spsi * rw) / (l8 * sd)
-    psi_ddot = -(cphi * ru + sphi * rw) / (l4 * sd)
-    x4 = -1.0 / (p.k - 1)
-    # sources in the order of SOURCES: per leg (β, X4, φ, ψ), then θ and Z
-    grad = np.empty((n, len(SOURCES), 4))
-    acc = np.empty((n, len(SOURCES)))
-    grad[:, :12] = np.stack([grad_beta, x4 * grad_X1, grad_phi, grad_psi], axis=2).reshape(n, 12, 4)
-    acc[:, :12] = np.stack([beta_ddot, x4 * X1_ddot, phi_ddot, psi_ddot], axis=2).reshape(n, 12)
-    grad[:, 12] = (0.0, 0.0, 1.0, 0.0)
-    grad[:, 13] = (0.0, 0.0, 0.0, 1.0 / p.k)
-    acc[:, 12], acc[:, 13] = pose_ddot[:, 2], pose_ddot[:, 3] / p.k
-    C = robot.source_map
-    v = np.einsum("is,ns->ni", C, (grad * pose_dot[:, None, :]).sum(-1))
+    status, legs, _, grad, _, q, v, a, E = _kernel.tree_states(
+        kernel_parameters(robot.params), robot.max_condition, kernel_maps(robot)[0], poses, pose_dot, pose_ddot)
+    check_legs(robot.params, legs, status)
     J_a = grad[:, _ACTUATED]  # θ_k = β_k − β_off,k and Z: geometry.actuation_jacobian, already at hand
-    return LoopRates(grad, v, np.einsum("is,ns->ni", C, acc), J_a, C)
+    return LoopRates(q, grad, v, a, E, J_a, robot.source_map, status & (_kernel.ILL_CONDITIONED | _kernel.OTHER_MODE))

@@ -8,7 +8,10 @@ under the ``method=`` names of the public functions:
 
 - ``"closed_form"`` (:class:`ClosedFormRoute`): every tree joint is a closed-form function of
   the pose; K = ∂q/∂p is written out (:mod:`paminsa_pin.loop_rates`), v = K ṗ,
-  a = K p̈ + K̇ ṗ, E = K J_a⁻¹, vectorized over the batch;
+  a = K p̈ + K̇ ṗ, E = K J_a⁻¹, by the compiled kernel (:mod:`paminsa_pin._kernel`) in one loop
+  over the batch; its :meth:`~ClosedFormRoute.sample` is the same kernel on one sample with
+  the checks folded into the kernel's status bits (the single-sample path of the public
+  functions, whose cost is then dominated by Pinocchio's own call);
 - ``"constraints"`` (:class:`ConstraintRoute`): Pinocchio's closure Jacobian and drift on the
   20 independent rows, per sample: E_p = −J_p⁻¹ J_a, v_p = E_p q̇_a, a_p = −J_p⁻¹ (J_a q̈_a + γ).
 
@@ -18,6 +21,8 @@ and registering it.
 
 from __future__ import annotations
 
+import functools
+import threading
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, ClassVar
@@ -26,12 +31,19 @@ import numpy as np
 import pinocchio as pin
 from scipy.linalg.lapack import dgetrf, dgetrs
 
-from . import closures
-from ._arrays import as_batch, broadcast_rates, like_input, worded_for
+from . import _kernel, closures
+from ._arrays import as_batch, broadcast_rates, like_input, one_sample, worded_for
 from .exceptions import SingularityError
-from .geometry import actuation_jacobian, actuation_rates, check_nominal, leg_geometry
+from .geometry import (
+    WORKING_MODES,
+    actuation_jacobian,
+    actuation_rates,
+    check_nominal,
+    check_working_mode_name,
+    kernel_parameters,
+)
 from .kinematics import check_regular, tree_configurations
-from .loop_rates import loop_rates
+from .loop_rates import kernel_maps, loop_rates
 
 if TYPE_CHECKING:
     from .model import PaminsaModel, Workspace
@@ -60,9 +72,10 @@ class LoopState:
         """τ_a = Eᵀ b (N, 4): the actuators' share of tree efforts b (N, nv) (N·m, N per joint).
 
         Units: N·m for M1–M3, N for M4. Virtual work: the tree effort b along the loop's motion
-        does the work of τ_a along q̇_a. einsum (not BLAS) sums each sample alike in any batch.
+        does the work of τ_a along q̇_a. The kernel's loop sums each sample alike in any batch
+        (a single sample's efforts are those of the same sample in a batch, bit for bit).
         """
-        return np.einsum("nja,nj->na", self.E, b)
+        return _kernel.project(self.E, b)
 
 
 def check_poses(robot: PaminsaModel, poses: np.ndarray, J_a: np.ndarray, working_mode: str) -> None:
@@ -91,18 +104,67 @@ class LoopRoute(ABC):
 
 
 class ClosedFormRoute(LoopRoute):
-    """E = K J_a⁻¹ and the rates from the differentiated closed form, vectorized."""
+    """E = K J_a⁻¹ and the rates from the differentiated closed form, by the compiled kernel."""
 
     name = "closed_form"
 
     def states(self, robot, poses, pose_dot, pose_ddot, ws=None, *, working_mode="nominal"):
-        g = leg_geometry(robot.params, poses)  # raises first for unassemblable poses
-        rates = loop_rates(robot, poses, pose_dot, pose_ddot, g=g)
-        check_poses(robot, poses, rates.J_a, working_mode)
-        q = tree_configurations(robot, poses, g)
-        E = np.matmul(rates.K, _inverse(rates.J_a, poses))
-        E[:, robot.actuated_v] = np.eye(4)  # ∂q_a/∂q_a, exactly (K J_a⁻¹ gives it to round-off)
-        return LoopState(q, rates.v, rates.a, E)
+        check_working_mode_name(working_mode)
+        r = loop_rates(robot, poses, pose_dot, pose_ddot)  # raises first for unassemblable poses
+        if r.status & _kernel.ILL_CONDITIONED:  # the kernel's bound says: maybe; the SVD decides
+            check_regular(robot, poses, r.J_a)
+        if r.status & _kernel.OTHER_MODE:
+            check_nominal(robot.params, poses, r.J_a, working_mode)
+        return LoopState(r.q, r.v, r.a, r.E)
+
+    def sample(self, robot: PaminsaModel, pose, pose_dot=None, pose_ddot=None, *,
+               working_mode: str = "nominal", scratch: bool = False) -> LoopState | None:
+        """The :class:`LoopState` (N = 1) of one pose (4,) and its rates (4,) (m, rad and their
+        rates; None or 0: zeros), or None where :meth:`states` must decide and word the error:
+        input that is not one sample of 4 numbers, a pose the kernel flags (not finite, off the
+        workspace, maybe singular or in another working mode), an unknown ``working_mode``.
+
+        The same kernel as :meth:`states` (bit for bit the state of the same pose in a batch).
+        With ``scratch`` the state lives in the calling thread's buffer, valid until the thread's
+        next ``sample(..., scratch=True)`` (for efforts computed at once from it).
+        """
+        p, pd, pdd = one_sample(pose), one_sample(pose_dot, rate=True), one_sample(pose_ddot, rate=True)
+        if p is None or pd is None or pdd is None or working_mode not in WORKING_MODES:
+            return None
+        qmap = kernel_maps(robot)[0]
+        work, s = _scratch(qmap.shape[0]) if scratch else _fresh(qmap.shape[0])
+        status = _kernel.sample_state(kernel_parameters(robot.params), robot.max_condition, qmap, p, pd, pdd, work,
+                                      True)
+        if status & ~(_kernel.OTHER_MODE if working_mode == "any" else 0):
+            return None
+        return s
+
+
+def _fresh(nv: int) -> tuple[np.ndarray, LoopState]:
+    """A one-sample kernel buffer and the :class:`LoopState` (N = 1) viewing its q, v, a, E."""
+    size, q, v, a, E = _layout(nv)
+    work = np.empty(size)
+    return work, LoopState(work[None, q], work[None, v], work[None, a], work[E].reshape(1, nv, 4))
+
+
+@functools.cache
+def _layout(nv: int) -> tuple[int, slice, slice, slice, slice]:
+    """A one-sample kernel buffer's size and where q, v, a, E lie in it."""
+    where = _kernel.work_slices(nv)
+    return (_kernel.work_size(nv), *(where[k][0] for k in ("q", "v", "a", "E")))
+
+
+_THREAD = threading.local()  # per thread: {nv: _fresh(nv)}, the scratch buffers of ClosedFormRoute.sample
+
+
+def _scratch(nv: int) -> tuple[np.ndarray, LoopState]:
+    buffers = getattr(_THREAD, "buffers", None)
+    if buffers is None:
+        buffers = _THREAD.buffers = {}
+    hit = buffers.get(nv)
+    if hit is None:
+        hit = buffers[nv] = _fresh(nv)
+    return hit
 
 
 class ConstraintRoute(LoopRoute):
@@ -141,8 +203,10 @@ class ConstraintRoute(LoopRoute):
         return LoopState(q, V, A, E)
 
 
+#: the closed-form route, whose :meth:`~ClosedFormRoute.sample` serves single samples
+CLOSED_FORM = ClosedFormRoute()
 #: the registered routes, by ``method=`` name
-ROUTES: dict[str, LoopRoute] = {r.name: r for r in (ClosedFormRoute(), ConstraintRoute())}
+ROUTES: dict[str, LoopRoute] = {r.name: r for r in (CLOSED_FORM, ConstraintRoute())}
 #: the ``method=`` names
 METHODS = tuple(ROUTES)
 
@@ -176,6 +240,10 @@ def state(robot: PaminsaModel, pose, pose_dot=None, pose_ddot=None, ws: Workspac
     (q, v, a) : numpy.ndarray, each (nq,) or (N, nq)
         With J v = 0 and J a + γ(q, v) = 0 for every closure row.
     """
+    if method == "closed_form":
+        s = CLOSED_FORM.sample(robot, pose, pose_dot, pose_ddot, working_mode=working_mode)
+        if s is not None:
+            return s.q[0], s.v[0], s.a[0]
     poses, single = as_batch(pose, "pose")
     n = poses.shape[0]
     pd = broadcast_rates(pose_dot, n, "pose_dot", single)
@@ -184,16 +252,6 @@ def state(robot: PaminsaModel, pose, pose_dot=None, pose_ddot=None, ws: Workspac
     with worded_for(single):
         s = loop.states(robot, poses, pd, pdd, ws, working_mode=working_mode)
     return like_input(s.q, single), like_input(s.v, single), like_input(s.a, single)
-
-
-def _inverse(J_a: np.ndarray, poses: np.ndarray) -> np.ndarray:
-    """J_a⁻¹ (N, 4, 4); a singular J_a is a :class:`SingularityError` naming the sample."""
-    try:
-        return np.linalg.inv(J_a)
-    except np.linalg.LinAlgError:
-        i = int(np.argmin(np.abs(np.linalg.det(J_a))))
-        raise SingularityError(f"singular actuation Jacobian (sample {i}) at pose {poses[i].tolist()}",
-                               index=i) from None
 
 
 def actuation_map_at(robot: PaminsaModel, q: np.ndarray, ws: Workspace | None = None) -> np.ndarray:
