@@ -73,6 +73,6 @@ def test_update_readme_replaces_only_the_block(tmp_path):
     run.update_readme("# paminsa_pin benchmarks\n\nmachine line\n\n| item |\n", page)
     assert page.read_text() == f"# title\n\nbefore\n{run.BEGIN}\nmachine line\n\n| item |\n{run.END}\nafter\n"
     page.write_text("no markers\n")
-    with pytest.raises(ValueError, match="no <!-- benchmarks/results.md begins -->"):
+    with pytest.raises(ValueError, match=r"no <!-- benchmarks/results\.md begins -->"):
         run.update_readme("# t\nx\n", page)
     assert page.read_text() == "no markers\n"

@@ -179,7 +179,8 @@ def test_direct_geometry_reference_S(params):
 
 def test_direct_geometry_no_assembly(params):
     qa = np.array([0.86055566, -1.44647274, -2.88414841, 0.35])
-    with pytest.raises(WorkspaceError, match=r"no assembly: the actuated coordinates \[0.86055566, .*\(discriminant -0.388\)"):
+    message = r"no assembly: the actuated coordinates \[0.86055566, .*\(discriminant -0.388\)"
+    with pytest.raises(WorkspaceError, match=message):
         geometry.direct_geometry(params, qa)
     batch = np.array([geometry.inverse_geometry(params, S), qa])
     with pytest.raises(WorkspaceError, match=r"no assembly \(sample 1\)") as info:
@@ -202,8 +203,9 @@ def test_over_stretched_leg(params):
 def test_folded_leg(params):
     # P5 of leg 1 at 0.1 m from its axis, 7.25 cm below the guides: |P8P5| = hypot(0.15, 0.0725)
     pose = np.array([-0.15 * np.sqrt(3) / 2, -0.075, 0.0, -0.1])
-    with pytest.raises(WorkspaceError, match=r"leg 1 cannot assemble, \|P8P5\| = 0.166\d* m is outside the admissible "
-                                             r"interval \[0.21, 1.05\] m \(folded by 0.043\d* m\)") as info:  # fmt: skip
+    message = (r"leg 1 cannot assemble, \|P8P5\| = 0.166\d* m is outside the admissible "
+               r"interval \[0.21, 1.05\] m \(folded by 0.043\d* m\)")
+    with pytest.raises(WorkspaceError, match=message) as info:
         geometry.inverse_geometry(params, pose)
     assert info.value.leg == 1
 

@@ -125,7 +125,8 @@ def test_forward_geometry_follows_second_mode(robot, params, random_poses):
 
 
 def test_forward_geometry_convergence_error(robot):
-    with pytest.raises(ConvergenceError, match=r"forward geometry did not converge .* closure residual .* after 1 iterations"):
+    message = r"forward geometry did not converge .* closure residual .* after 1 iterations"
+    with pytest.raises(ConvergenceError, match=message):
         robot.forward_geometry(robot.inverse_geometry(S), near=S + [0.02, 0.02, 0.2, 0.0], max_iter=1)
 
 

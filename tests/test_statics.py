@@ -157,7 +157,7 @@ def test_balance_refuses():
         pp.balance(paper, "B4", 0.1)
     # heavy joint-7 masses make M_p2 < 0: no option can raise it back
     overbalanced = paper.replace(m7=5.0)
-    with pytest.raises(pp.ParameterError, match="M_p2 = .* ≤ 0"):
+    with pytest.raises(pp.ParameterError, match=r"M_p2 = .* ≤ 0"):
         pp.balance(overbalanced, "joint7")
 
 
