@@ -22,7 +22,8 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from functools import cached_property
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -52,9 +53,11 @@ class SimulationResult:
 
     Attributes: ``t`` (M,) s; ``q``, ``v`` (M, nq) tree state; ``q_a``, ``q_a_dot`` (M, 4)
     actuated coordinates (rad, m) and rates; ``tau`` (M, 4) applied efforts (N·m, N);
-    ``closure_residual`` (M,) largest closure error, m; ``energy`` (M,) T + V, J;
-    ``work`` (M,) work of the actuators since t = 0, J; ``energy_error`` (M,)
-    (T + V)(t) − (T + V)(0) − work(t), J — zero for an exact integration.
+    ``energy`` (M,) T + V, J; ``work`` (M,) work of the actuators since t = 0, J;
+    ``energy_error`` (M,) (T + V)(t) − (T + V)(0) − work(t), J — zero for an exact integration;
+    ``closure_residual`` (M,) the largest closure error of each recorded state, m (Pinocchio's 33
+    closure rows on ``q``; the KKT integrator records it as it goes, the pose integrator's
+    closures hold by construction and are checked on first access).
     """
 
     t: np.ndarray
@@ -63,10 +66,19 @@ class SimulationResult:
     q_a: np.ndarray
     q_a_dot: np.ndarray
     tau: np.ndarray
-    closure_residual: np.ndarray
     energy: np.ndarray
     work: np.ndarray
     energy_error: np.ndarray
+    robot: PaminsaModel = field(repr=False, compare=False)
+    recorded_residual: np.ndarray | None = field(default=None, repr=False, compare=False)
+
+    @cached_property
+    def closure_residual(self) -> np.ndarray:
+        """(M,) largest closure error of every recorded state, m."""
+        if self.recorded_residual is not None:
+            return self.recorded_residual
+        ws = self.robot.workspace()
+        return np.array([np.abs(closures.residual(self.robot, q, ws)).max() for q in self.q])
 
 
 class _PoseDynamics:
@@ -85,8 +97,6 @@ class _PoseDynamics:
         views = _kernel.work_views(self.work, robot.nv) | _pose_kernel.stage_views(self.work, robot.nv)
         self.legs, self.grad, self.q, self.v, self.a0 = (views[k] for k in ("legs", "grad", "q", "v", "a"))
         self.y, self.rk, self.rec, self.cmd = (views[k] for k in ("y", "rk", "rec", "cmd"))
-        self._calcs = [(cm.calc, cd) for cm, cd in zip(robot.constraint_models, ws.constraint_datas)]
-        self._errors = np.empty(robot.n_closure_rows)
 
     def check(self, status: int, t: float) -> None:
         """Raise if the kernel flagged the stage state at time t (s)."""
@@ -105,14 +115,6 @@ class _PoseDynamics:
         status = _kernel.sample_state(self.par, np.inf, self.qmap, y[:4], y[4:8], np.zeros(4), self.work, False)
         if status & _STOP:
             self.check(status, 0.0)
-
-    def closure_residual(self) -> float:
-        """Largest closure residual (m) on the placements in the data (after a WORLD ``crba``)."""
-        m, d = self.robot.model, self.ws.data
-        for calc, cd in self._calcs:
-            calc(m, d, cd)
-        errors = np.concatenate([cd.constraint_position_error for _, cd in self._calcs], out=self._errors)
-        return _pose_kernel.max_abs(errors)
 
 
 class _KKTDynamics:
@@ -357,7 +359,7 @@ def _pose_run(robot, ws, efforts, table, initial_state, grid, dt, reference, gai
                          "(v ≠ K ṗ): use integrator='kkt'")
     M = grid.shape[0]
     out_q, out_v, out_tau = np.empty((M, robot.nq)), np.empty((M, robot.nv)), np.empty((M, 4))
-    residual, energy, work = np.empty(M), np.empty(M), np.empty(M)
+    energy, work = np.empty(M), np.empty(M)
     m, d, world = robot.model, ws.data, pin.Convention.WORLD
     crba, rnea, potential, stage_fn = pin.crba, pin.rnea, pin.computePotentialEnergy, _pose_kernel.pose_stage
     model, buf, q, v, a0, y, rec, cmd = dyn.model, dyn.work, dyn.q, dyn.v, dyn.a0, dyn.y, dyn.rec, dyn.cmd
@@ -374,7 +376,6 @@ def _pose_run(robot, ws, efforts, table, initial_state, grid, dt, reference, gai
             if stage == 0 or stage == 4:  # the recorded state: the WORLD convention also places the bodies
                 Mq = crba(m, d, q, world)
                 V = potential(m, d)
-                residual[n] = dyn.closure_residual()
             else:
                 Mq = crba(m, d, q)
             status = stage_fn(model, Mq, rnea(m, d, q, v, a0), tau, 0 if table is None else 3 * n + column,
@@ -383,7 +384,7 @@ def _pose_run(robot, ws, efforts, table, initial_state, grid, dt, reference, gai
                 out_tau[n], energy[n] = rec[:4], rec[4] + V
             if status & _STOP:
                 dyn.check(status, times[n][_NEXT_COLUMN[stage]])
-    return _result(robot, grid, out_q, out_v, out_tau, residual, energy, work)
+    return _result(robot, grid, out_q, out_v, out_tau, None, energy, work)
 
 
 #: the kernel's status bits that stop a simulation (the working mode is not the integrator's concern)
@@ -446,8 +447,8 @@ def _kkt_run(robot, ws, efforts, table, initial_state, grid, dt, reference, gain
 
 def _result(robot, grid, q, v, tau, residual, energy, work) -> SimulationResult:
     act = robot.actuated_v
-    return SimulationResult(grid[:, 0], q, v, q[:, act], v[:, act], tau, residual, energy, work,
-                            energy - energy[0] - work)
+    return SimulationResult(grid[:, 0], q, v, q[:, act], v[:, act], tau, energy, work, energy - energy[0] - work,
+                            robot, residual)
 
 
 def accelerations(robot: PaminsaModel, q, v, tau_a, ws: Workspace | None = None) -> np.ndarray:
