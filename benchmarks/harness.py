@@ -449,13 +449,14 @@ def bench_study(c: Context) -> list[dict]:
 
     space = study.DesignSpace(ranges={"k": (2.5, 4.0), "l_B4": (0.55, 0.70)},
                               choices={"balance": ["none", "joint7", "B3:0.05"]})
-    n, reps = (8, 1) if c.quick else (16, 3)
+    n, reps = (8, 1) if c.quick else (24, 5)  # the shared machine's parallel capacity varies: more, longer repetitions
     serial, cluster = [], []
     study.run(space.sample(4, seed=100), scheduler="serial", progress=False)
     t0 = time.perf_counter()
     with client_for(None, 2) as client:
         startup = time.perf_counter() - t0
         study.run(space.sample(4, seed=101), scheduler=client, progress=False)
+        client.run(study.evaluate, {"k": 2.8})  # every worker warm (imports, compiled kernel), not only those used
         for rep in range(reps):
             designs = space.sample(n, seed=rep)
             for scheduler, times in (("serial", serial), (client, cluster)):
