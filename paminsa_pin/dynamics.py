@@ -13,7 +13,7 @@ import pinocchio as pin
 
 from . import closures
 from ._arrays import as_batch, broadcast_rates, like_input, worded_for
-from .routes import CLOSED_FORM, actuation_map_at, route
+from .routes import actuation_map_at, route
 
 if TYPE_CHECKING:
     from .model import PaminsaModel, Workspace
@@ -51,15 +51,15 @@ def inverse_dynamics(robot: PaminsaModel, pose, pose_dot=None, pose_ddot=None, *
     """
     ws = robot.default_workspace() if ws is None else ws
     m, d = robot.model, ws.data
-    if method == "closed_form" and not return_forces:  # one sample: the single-sample path
-        s = CLOSED_FORM.sample(robot, pose, pose_dot, pose_ddot, working_mode=working_mode, scratch=True)
-        if s is not None:
-            return s.actuator_efforts(pin.rnea(m, d, s.q[0], s.v[0], s.a[0])[None])[0]
+    loop = route(method)
+    s = None if return_forces else loop.sample(robot, pose, pose_dot, pose_ddot, working_mode=working_mode,
+                                               scratch=True)
+    if s is not None:  # one sample, answered by the route's single-sample path
+        return s.actuator_efforts(pin.rnea(m, d, s.q[0], s.v[0], s.a[0])[None])[0]
     poses, single = as_batch(pose, "pose")
     n = poses.shape[0]
     pd = broadcast_rates(pose_dot, n, "pose_dot", single)
     pdd = broadcast_rates(pose_ddot, n, "pose_ddot", single)
-    loop = route(method)
     with worded_for(single):
         s = loop.states(robot, poses, pd, pdd, ws, working_mode=working_mode)
         b = np.empty((n, robot.nv))

@@ -102,6 +102,12 @@ class LoopRoute(ABC):
         :class:`~paminsa_pin.WorkingModeError` (naming the first bad sample) before any work.
         """
 
+    def sample(self, robot: PaminsaModel, pose, pose_dot=None, pose_ddot=None, *,
+               working_mode: str = "nominal", scratch: bool = False) -> LoopState | None:
+        """A fast path for one plain sample (4,): its :class:`LoopState` (N = 1), or None where
+        :meth:`states` answers (the default: a route without a single-sample path)."""
+        return None
+
 
 class ClosedFormRoute(LoopRoute):
     """E = K J_a⁻¹ and the rates from the differentiated closed form, by the compiled kernel."""
@@ -240,15 +246,14 @@ def state(robot: PaminsaModel, pose, pose_dot=None, pose_ddot=None, ws: Workspac
     (q, v, a) : numpy.ndarray, each (nq,) or (N, nq)
         With J v = 0 and J a + γ(q, v) = 0 for every closure row.
     """
-    if method == "closed_form":
-        s = CLOSED_FORM.sample(robot, pose, pose_dot, pose_ddot, working_mode=working_mode)
-        if s is not None:
-            return s.q[0], s.v[0], s.a[0]
+    loop = route(method)
+    s = loop.sample(robot, pose, pose_dot, pose_ddot, working_mode=working_mode)
+    if s is not None:  # one plain sample, answered by the route's single-sample path
+        return s.q[0], s.v[0], s.a[0]
     poses, single = as_batch(pose, "pose")
     n = poses.shape[0]
     pd = broadcast_rates(pose_dot, n, "pose_dot", single)
     pdd = broadcast_rates(pose_ddot, n, "pose_ddot", single)
-    loop = route(method)
     with worded_for(single):
         s = loop.states(robot, poses, pd, pdd, ws, working_mode=working_mode)
     return like_input(s.q, single), like_input(s.v, single), like_input(s.a, single)

@@ -14,7 +14,7 @@ import pinocchio as pin
 
 from ._arrays import as_batch, like_input, worded_for
 from .description import link_inertials
-from .routes import CLOSED_FORM, route
+from .routes import route
 
 if TYPE_CHECKING:
     from .model import PaminsaModel, Workspace
@@ -107,12 +107,11 @@ def static_torques(robot: PaminsaModel, pose, payload: Payload | None = None, *,
         (τ1, τ2, τ3) in N·m for M1–M3 and the force of M4 in N (positive along +q_a).
     """
     ws = robot.default_workspace() if ws is None else ws
-    if method == "closed_form" and payload is None:  # one pose: the single-sample path
-        s = CLOSED_FORM.sample(robot, pose, working_mode=working_mode, scratch=True)
-        if s is not None:
-            return s.actuator_efforts(pin.computeGeneralizedGravity(robot.model, ws.data, s.q[0])[None])[0]
-    poses, single = as_batch(pose, "pose")
     loop = route(method)
+    s = None if payload is not None else loop.sample(robot, pose, working_mode=working_mode, scratch=True)
+    if s is not None:  # one pose, answered by the route's single-sample path
+        return s.actuator_efforts(pin.computeGeneralizedGravity(robot.model, ws.data, s.q[0])[None])[0]
+    poses, single = as_batch(pose, "pose")
     zeros = np.zeros_like(poses)
     with worded_for(single):
         s = loop.states(robot, poses, zeros, zeros, ws, working_mode=working_mode)

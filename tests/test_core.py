@@ -236,3 +236,23 @@ def test_explicit_signatures():
         assert "working_mode" in params, name
     assert {"method", "return_forces", "ws"} <= set(inspect.signature(pp.Paminsa.inverse_dynamics).parameters)
     assert "tol" in inspect.signature(pp.Paminsa.forward_geometry).parameters
+
+
+def test_a_third_route_is_one_class(robot, monkeypatch):
+    """A route registered in ROUTES serves state, statics and dynamics with no other edit."""
+    calls = []
+
+    class Recording(routes.ConstraintRoute):
+        name = "recording"
+
+        def states(self, *args, **kwargs):
+            calls.append(args[1].shape)
+            return super().states(*args, **kwargs)
+
+    monkeypatch.setitem(routes.ROUTES, "recording", Recording())
+    pd, pdd = np.array([0.1, 0.0, 0.2, 0.05]), np.array([0.0, 0.3, 0.0, 0.1])
+    ref = robot.inverse_dynamics(S, pd, pdd)
+    assert np.abs(robot.inverse_dynamics(S, pd, pdd, method="recording") - ref).max() <= 1e-12 * np.abs(ref).max()
+    assert np.abs(robot.static_torques(S, method="recording") - robot.static_torques(S)).max() <= 1e-10
+    assert np.abs(robot.state(S, pd, pdd, method="recording")[1] - robot.state(S, pd, pdd)[1]).max() <= 1e-12
+    assert calls == [(1, 4)] * 3
