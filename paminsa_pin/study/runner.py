@@ -200,7 +200,8 @@ def _on_dask(client, todo: list[dict], base: PaminsaParameters, poses: PoseSampl
     from distributed.scheduler import KilledWorker
 
     threads = max(1, sum(client.nthreads().values()))
-    chunks = _chunks(todo, chunk_size or max(1, min(8, len(todo) // (4 * threads))))
+    # small chunks keep both the tail (the last worker still busy) and the per-task overhead (~1 ms) small
+    chunks = _chunks(todo, chunk_size or max(1, min(8, len(todo) // (16 * threads))))
     max_in_flight = max_in_flight or max(16, 4 * threads)
     retry: deque[list[dict]] = deque()
     flying: dict = {}
