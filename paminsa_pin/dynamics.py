@@ -12,8 +12,8 @@ import numpy as np
 import pinocchio as pin
 
 from . import closures
-from ._arrays import as_batch, broadcast_rates, like_input, worded_for
-from .routes import actuation_map_at, route
+from ._arrays import like_input, worded_for
+from .routes import actuation_map_at, checked_states, route
 
 if TYPE_CHECKING:
     from .model import PaminsaModel, Workspace
@@ -56,12 +56,9 @@ def inverse_dynamics(robot: PaminsaModel, pose, pose_dot=None, pose_ddot=None, *
                                                scratch=True)
     if s is not None:  # one sample, answered by the route's single-sample path
         return s.actuator_efforts(pin.rnea(m, d, s.q[0], s.v[0], s.a[0])[None])[0]
-    poses, single = as_batch(pose, "pose")
-    n = poses.shape[0]
-    pd = broadcast_rates(pose_dot, n, "pose_dot", single)
-    pdd = broadcast_rates(pose_ddot, n, "pose_ddot", single)
+    s, single = checked_states(robot, loop, pose, pose_dot, pose_ddot, ws, working_mode)
+    n = s.q.shape[0]
     with worded_for(single):
-        s = loop.states(robot, poses, pd, pdd, ws, working_mode=working_mode)
         b = np.empty((n, robot.nv))
         for i in range(n):
             b[i] = pin.rnea(m, d, s.q[i], s.v[i], s.a[i])

@@ -70,6 +70,19 @@ class Counterweight:
             )
 
 
+def read_toml(path: str | Path, what: str) -> dict[str, Any]:
+    """The table of a TOML file; :class:`ParameterError` naming the file (``what``: its kind) if
+    it cannot be read or parsed."""
+    path = Path(path)
+    try:
+        with path.open("rb") as fh:
+            return tomllib.load(fh)
+    except tomllib.TOMLDecodeError as exc:
+        raise ParameterError(f"{path}: not valid TOML ({exc})") from exc
+    except OSError as exc:
+        raise ParameterError(f"cannot read {what} {path}: {exc.strerror}") from exc
+
+
 def _check_finite(name: str, value: Any) -> None:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ParameterError(f"{name} must be a number, got {value!r}")
@@ -250,15 +263,7 @@ class PaminsaParameters:
     @classmethod
     def from_toml(cls, path: str | Path) -> PaminsaParameters:
         """Read a TOML file written by :meth:`to_toml` (or by hand, same layout)."""
-        path = Path(path)
-        try:
-            with path.open("rb") as fh:
-                data = tomllib.load(fh)
-        except tomllib.TOMLDecodeError as exc:
-            raise ParameterError(f"{path}: not valid TOML ({exc})") from exc
-        except OSError as exc:
-            raise ParameterError(f"cannot read parameter file {path}: {exc.strerror}") from exc
-        return cls.from_dict(data)
+        return cls.from_dict(read_toml(path, "parameter file"))
 
     def to_toml_string(self) -> str:
         """The TOML text of these parameters (floats written with full precision)."""

@@ -250,13 +250,21 @@ def state(robot: PaminsaModel, pose, pose_dot=None, pose_ddot=None, ws: Workspac
     s = loop.sample(robot, pose, pose_dot, pose_ddot, working_mode=working_mode)
     if s is not None:  # one plain sample, answered by the route's single-sample path
         return s.q[0], s.v[0], s.a[0]
+    s, single = checked_states(robot, loop, pose, pose_dot, pose_ddot, ws, working_mode)
+    return like_input(s.q, single), like_input(s.v, single), like_input(s.a, single)
+
+
+def checked_states(robot: PaminsaModel, loop: LoopRoute, pose, pose_dot, pose_ddot, ws: Workspace | None,
+                   working_mode: str) -> tuple[LoopState, bool]:
+    """The batch path of the public functions: check the input (one sample (4,) or a batch (N, 4);
+    rates None or 0 for zeros), and the route's :class:`LoopState` with the errors worded for it.
+    Returns ``(state, single)``."""
     poses, single = as_batch(pose, "pose")
     n = poses.shape[0]
     pd = broadcast_rates(pose_dot, n, "pose_dot", single)
     pdd = broadcast_rates(pose_ddot, n, "pose_ddot", single)
     with worded_for(single):
-        s = loop.states(robot, poses, pd, pdd, ws, working_mode=working_mode)
-    return like_input(s.q, single), like_input(s.v, single), like_input(s.a, single)
+        return loop.states(robot, poses, pd, pdd, ws, working_mode=working_mode), single
 
 
 def actuation_map_at(robot: PaminsaModel, q: np.ndarray, ws: Workspace | None = None) -> np.ndarray:

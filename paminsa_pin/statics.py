@@ -12,9 +12,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
-from ._arrays import as_batch, like_input, worded_for
+from ._arrays import like_input
 from .description import link_inertials
-from .routes import route
+from .routes import checked_states, route
 
 if TYPE_CHECKING:
     from .model import PaminsaModel, Workspace
@@ -111,10 +111,7 @@ def static_torques(robot: PaminsaModel, pose, payload: Payload | None = None, *,
     s = None if payload is not None else loop.sample(robot, pose, working_mode=working_mode, scratch=True)
     if s is not None:  # one pose, answered by the route's single-sample path
         return s.actuator_efforts(pin.computeGeneralizedGravity(robot.model, ws.data, s.q[0])[None])[0]
-    poses, single = as_batch(pose, "pose")
-    zeros = np.zeros_like(poses)
-    with worded_for(single):
-        s = loop.states(robot, poses, zeros, zeros, ws, working_mode=working_mode)
+    s, single = checked_states(robot, loop, pose, None, None, ws, working_mode)
     return like_input(s.actuator_efforts(gravity_terms(robot, s.q, payload, ws)), single)
 
 
@@ -149,16 +146,13 @@ def static_torque_contributions(robot: PaminsaModel, pose, *, working_mode: str 
         → efforts (4,) or (N, 4) in N·m, N·m, N·m, N: Q_ikj (and Q_plj for the platform) of
         eq. (2)–(3). They sum to :func:`static_torques`.
     """
-    poses, single = as_batch(pose, "pose")
-    zeros = np.zeros_like(poses)
     ws = robot.default_workspace() if ws is None else ws
-    with worded_for(single):
-        s = route("closed_form").states(robot, poses, zeros, zeros, ws, working_mode=working_mode)
+    s, single = checked_states(robot, route("closed_form"), pose, None, None, ws, working_mode)
     q, m = s.q, robot.model
     elements = mass_elements(robot)
     gz = robot.params.g
-    b = np.empty((len(elements), poses.shape[0], robot.nv))
-    for i in range(poses.shape[0]):
+    b = np.empty((len(elements), q.shape[0], robot.nv))
+    for i in range(q.shape[0]):
         pin.computeJointJacobians(m, ws.data, q[i])
         for e, (_, joint, com, mass) in enumerate(elements):
             Jc = pin.getFrameJacobian(m, ws.data, joint, com, pin.LOCAL_WORLD_ALIGNED)

@@ -18,12 +18,11 @@
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
 from ..exceptions import ParameterError
-from ..parameters import PaminsaParameters
+from ..parameters import PaminsaParameters, read_toml
 from .metrics import PoseSample
 from .space import Designs, DesignSpace
 
@@ -42,13 +41,7 @@ class Study:
 def load_study(path: str | Path) -> Study:
     """Read a STUDY.toml (see the module doc); raises :class:`ParameterError` naming the file."""
     path = Path(path)
-    try:
-        with path.open("rb") as fh:
-            data = tomllib.load(fh)
-    except tomllib.TOMLDecodeError as exc:
-        raise ParameterError(f"{path}: not valid TOML ({exc})") from exc
-    except OSError as exc:
-        raise ParameterError(f"cannot read study file {path}: {exc.strerror}") from exc
+    data = read_toml(path, "study file")
     unknown = set(data) - _SECTIONS
     if unknown:
         raise ParameterError(f"{path}: unknown key(s) {sorted(unknown)}; known: {sorted(_SECTIONS)}")
