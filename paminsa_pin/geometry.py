@@ -79,10 +79,11 @@ def kernel_parameters(params: PaminsaParameters) -> np.ndarray:
     par = _kernel.parameter_vector(params.R_pl, params.R_b, params.l_B5, params.l_B8, params.l_B4, params.k,
                                    params.l_B2, lo * (1 + _RHO_MARGIN), hi * (1 - _RHO_MARGIN), MIN_AXIS_DISTANCE,
                                    axis_points(params), GAMMA, BETA_OFF)
+    # complete before it is shared: another thread must never see a vector without its sign
+    par[_kernel.NOMINAL_SIGN] = _determinant_sign(_jacobian(par, NOMINAL_POSE[None]))[0]
     if len(_PAR_CACHE) >= 64:
         _PAR_CACHE.clear()
     _PAR_CACHE[id(params)] = (params, par)
-    par[_kernel.NOMINAL_SIGN] = working_mode_sign(params, NOMINAL_POSE[None])[0]
     return par
 
 
@@ -201,9 +202,14 @@ def actuation_jacobian(params: PaminsaParameters, poses: np.ndarray) -> np.ndarr
     Rows (θ1, θ2, θ3, Z), columns (x, y, θ, z); units rad/m, rad/rad, m/m. Valid away from
     X1 = 0; its horizontal 3×3 block is singular at the type-II singularity.
     """
+    return _jacobian(kernel_parameters(params), poses)
+
+
+def _jacobian(par: np.ndarray, poses: np.ndarray) -> np.ndarray:
+    """:func:`actuation_jacobian` with the kernel's parameter vector ``par``."""
     poses = np.ascontiguousarray(poses, dtype=float)
     zeros = np.zeros_like(poses)
-    grad = _kernel.closed_forms(kernel_parameters(params), poses, zeros, zeros, True, np.inf)[3]
+    grad = _kernel.closed_forms(par, poses, zeros, zeros, True, np.inf)[3]
     return grad[:, _kernel.ACTUATED_SOURCES]
 
 
@@ -302,11 +308,13 @@ def regular_mask(params: PaminsaParameters, poses: np.ndarray, max_condition: fl
     is the poses' :func:`actuation_jacobian` if already computed.
     """
     check_working_mode_name(working_mode)
-    if J_a is None:
-        with np.errstate(divide="ignore", invalid="ignore"):
-            J_a = actuation_jacobian(params, poses)
     poses = np.ascontiguousarray(poses, dtype=float)
-    legs = _kernel.closed_forms(kernel_parameters(params), poses, poses, poses, False, np.inf)[1]
+    zeros = np.zeros_like(poses)
+    with np.errstate(divide="ignore", invalid="ignore"):  # one kernel pass: the legs and, if needed, J_a
+        _, legs, _, grad, _ = _kernel.closed_forms(kernel_parameters(params), poses, zeros, zeros, J_a is None,
+                                                   np.inf)
+    if J_a is None:
+        J_a = grad[:, _kernel.ACTUATED_SOURCES]
     ok = ((legs[..., _kernel.X1] >= MIN_AXIS_DISTANCE) & assembles(params, legs[..., _kernel.RHO])).all(axis=1)
     ok &= actuation_condition(params, poses, J_a) <= max_condition
     return ok & working_mode_mask(params, poses, J_a) if working_mode == "nominal" else ok
@@ -362,8 +370,13 @@ def working_mode_sign(params: PaminsaParameters, poses: np.ndarray, J_a: np.ndar
     if J_a is None:
         with np.errstate(divide="ignore", invalid="ignore"):
             J_a = actuation_jacobian(params, poses)
+    return _determinant_sign(J_a)
+
+
+def _determinant_sign(J_a: np.ndarray) -> np.ndarray:
+    """sign det of the horizontal blocks J_a[:, :3, :3]: (N,) of +1, −1, 0 where J_a is not finite."""
     finite = np.isfinite(J_a).all(axis=(1, 2))
-    sign = np.zeros(poses.shape[0])
+    sign = np.zeros(J_a.shape[0])
     sign[finite] = np.sign(np.linalg.det(J_a[finite, :3, :3]))
     return sign
 

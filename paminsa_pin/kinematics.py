@@ -25,7 +25,6 @@ from .geometry import (
     valid_modes,
     wrap,
 )
-from .loop_rates import kernel_maps
 
 if TYPE_CHECKING:
     from .model import PaminsaModel, Workspace
@@ -52,11 +51,11 @@ def tree_configurations(robot: PaminsaModel, poses: np.ndarray) -> np.ndarray:
     """Tree configurations (N, nq) for checked poses (N, 4) (m, rad); see :func:`configuration`.
 
     The closed form (specification §4) placed by the kernel (:mod:`paminsa_pin._kernel`, the map
-    of :func:`paminsa_pin.loop_rates.kernel_maps`): joints 10 and 2 at θ_k, slider 8' at X4,
+    the robot's ``tree_map``): joints 10 and 2 at θ_k, slider 8' at X4,
     pins 8 at φ (B8) and ψ (B7), pin 9 at ψ − φ, pin 7 at φ − ψ; leg 1's joint 5 at −ψ_1 and
     joint 6 at θ − β_1; joint 1 (M4) at Z. Raises like :func:`~paminsa_pin.geometry.leg_geometry`.
     """
-    status, legs, q = _kernel.configurations(kernel_parameters(robot.params), kernel_maps(robot)[0],
+    status, legs, q = _kernel.configurations(kernel_parameters(robot.params), robot.tree_map,
                                              np.ascontiguousarray(poses, dtype=float))
     check_legs(robot.params, legs, status)
     return q

@@ -19,14 +19,13 @@ det G = l_B8 l_B4 sin(ψ − φ), non-zero inside the workspace (the pantograph 
 
 from __future__ import annotations
 
-import weakref
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from . import _kernel, _pose_kernel
-from .geometry import BETA_OFF, check_legs, kernel_parameters
+from . import _kernel
+from .geometry import check_legs, kernel_parameters
 from .model import SOURCES
 
 if TYPE_CHECKING:
@@ -36,35 +35,6 @@ if TYPE_CHECKING:
 _ACTUATED = [SOURCES.index(name) for name in ("beta0", "beta1", "beta2", "Z")]
 if tuple(_ACTUATED) != _kernel.ACTUATED_SOURCES or len(SOURCES) != _kernel.NSOURCES:
     raise ImportError("paminsa_pin._kernel's source layout differs from model.SOURCES")
-
-
-def configuration_map(robot: PaminsaModel) -> tuple[np.ndarray, np.ndarray]:
-    """``(offset, wrapped)``, each (nq,): the tree configuration is q = C s + offset, wrapped to
-    (−π, π] where ``wrapped`` (C the robot's ``source_map``, s the :data:`SOURCES`' values;
-    offsets rad, the β offsets of joints 10 and 2), as the closed form places the tree."""
-    offset, wrapped = np.zeros(robot.nq), np.zeros(robot.nq, dtype=bool)
-    qi = robot.q_index
-    for k in range(3):
-        for joint in ("joint10", "joint2"):
-            offset[qi[f"leg{k + 1}_{joint}"]] = -BETA_OFF[k]
-        for joint in ("joint10", "joint2", "joint9", "joint7"):
-            wrapped[qi[f"leg{k + 1}_{joint}"]] = True
-    wrapped[qi["leg1_joint6"]] = True
-    return offset, wrapped
-
-
-_MAPS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
-
-
-def kernel_maps(robot: PaminsaModel) -> tuple[np.ndarray, np.ndarray]:
-    """The robot's tree map (:func:`paminsa_pin._kernel.tree_map` of its ``source_map`` and
-    :func:`configuration_map`) and mass-matrix pattern (:func:`paminsa_pin._pose_kernel.mass_pattern`),
-    built once per robot."""
-    maps = _MAPS.get(robot)
-    if maps is None:
-        maps = _MAPS[robot] = (_kernel.tree_map(robot.source_map, *configuration_map(robot), robot.actuated_v),
-                               _pose_kernel.mass_pattern(robot.model))
-    return maps
 
 
 @dataclass(frozen=True)
@@ -113,7 +83,7 @@ def loop_rates(robot: PaminsaModel, poses: np.ndarray, pose_dot: np.ndarray, pos
     :func:`~paminsa_pin.geometry.leg_geometry` for poses outside the workspace.
     """
     status, legs, _, grad, _, q, v, a, E = _kernel.tree_states(
-        kernel_parameters(robot.params), robot.max_condition, kernel_maps(robot)[0], poses, pose_dot, pose_ddot)
+        kernel_parameters(robot.params), robot.max_condition, robot.tree_map, poses, pose_dot, pose_ddot)
     check_legs(robot.params, legs, status)
     J_a = grad[:, _ACTUATED]  # θ_k = β_k − β_off,k and Z: geometry.actuation_jacobian, already at hand
     return LoopRates(q, grad, v, a, E, J_a, robot.source_map, status & (_kernel.ILL_CONDITIONED | _kernel.OTHER_MODE))

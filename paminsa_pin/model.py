@@ -19,9 +19,11 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from ._kernel import tree_map
+from ._pose_kernel import mass_pattern
 from .closures import RowSets
 from .description import Description, load_description, parse_sidecar
-from .geometry import NOMINAL_POSE
+from .geometry import BETA_OFF, NOMINAL_POSE
 from .parameters import PaminsaParameters
 
 __all__ = ["NOMINAL_POSE", "SOURCES", "PaminsaModel", "Workspace"]
@@ -84,6 +86,11 @@ class PaminsaModel:
     source_map : numpy.ndarray, shape (nv, 14)
         C: tree joint values as combinations of the closed-form :data:`SOURCES` (up to
         constants), so that ∂q/∂p = C ∂s/∂p.
+    tree_map : numpy.ndarray, shape (nv, 7)
+        The source map, the joints' offsets and wrapping and the actuated joints packed for the
+        compiled kernel (:func:`paminsa_pin._kernel.tree_map`): how the closed form places the tree.
+    mass_pattern : numpy.ndarray of int, shape (npairs, 2)
+        Where the joint-space mass matrix can be non-zero (:func:`paminsa_pin._pose_kernel.mass_pattern`).
 
     A model pickles by its parameters (the unpickled machine is rebuilt and gives bit-identical
     results); it is safe to share between threads, each using its own workspace.
@@ -115,6 +122,9 @@ class PaminsaModel:
         self.row_sets = RowSets.build(m.nv, self.passive_v, self.actuated_v,
                                       self.q_index["leg1_joint10"], self.q_index["leg1_joint6"])
         self.source_map = self._source_map()
+        # writable arrays, as the compiled kernels were specialised for
+        self.tree_map = tree_map(self.source_map, *self._configuration_map(), self.actuated_v)
+        self.mass_pattern = mass_pattern(self.model)
         self._local = threading.local()
 
     def __reduce__(self):
@@ -144,6 +154,20 @@ class PaminsaModel:
         C[vi["joint1"], col["Z"]] = 1
         C.flags.writeable = False
         return C
+
+    def _configuration_map(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(offset, wrapped)``, each (nq,): the tree configuration is q = C s + offset, wrapped to
+        (−π, π] where ``wrapped`` (C the ``source_map``, s the :data:`SOURCES`' values; offsets rad,
+        the β offsets of joints 10 and 2), as the closed form places the tree."""
+        offset, wrapped = np.zeros(self.nq), np.zeros(self.nq, dtype=bool)
+        qi = self.q_index
+        for k in range(3):
+            for joint in ("joint10", "joint2"):
+                offset[qi[f"leg{k + 1}_{joint}"]] = -BETA_OFF[k]
+            for joint in ("joint10", "joint2", "joint9", "joint7"):
+                wrapped[qi[f"leg{k + 1}_{joint}"]] = True
+        wrapped[qi["leg1_joint6"]] = True
+        return offset, wrapped
 
     # ------------------------------------------------------------------ workspaces
     def workspace(self) -> Workspace:

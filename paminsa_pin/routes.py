@@ -36,14 +36,12 @@ from ._arrays import as_batch, broadcast_rates, like_input, one_sample, worded_f
 from .exceptions import SingularityError
 from .geometry import (
     WORKING_MODES,
-    actuation_jacobian,
-    actuation_rates,
     check_nominal,
     check_working_mode_name,
     kernel_parameters,
 )
-from .kinematics import check_regular, tree_configurations
-from .loop_rates import kernel_maps, loop_rates
+from .kinematics import check_regular
+from .loop_rates import loop_rates
 
 if TYPE_CHECKING:
     from .model import PaminsaModel, Workspace
@@ -137,7 +135,7 @@ class ClosedFormRoute(LoopRoute):
         p, pd, pdd = one_sample(pose), one_sample(pose_dot, rate=True), one_sample(pose_ddot, rate=True)
         if p is None or pd is None or pdd is None or working_mode not in WORKING_MODES:
             return None
-        qmap = kernel_maps(robot)[0]
+        qmap = robot.tree_map
         work, s = _scratch(qmap.shape[0]) if scratch else _fresh(qmap.shape[0])
         status = _kernel.sample_state(kernel_parameters(robot.params), robot.max_condition, qmap, p, pd, pdd, work,
                                       True)
@@ -184,12 +182,14 @@ class ConstraintRoute(LoopRoute):
     name = "constraints"
 
     def states(self, robot, poses, pose_dot, pose_ddot, ws=None, *, working_mode="nominal"):
-        q = tree_configurations(robot, poses)  # raises first for unassemblable poses
-        check_poses(robot, poses, actuation_jacobian(robot.params, poses), working_mode)
-        _, qa_d, qa_dd = actuation_rates(robot.params, poses, pose_dot, pose_ddot)
+        # the closed form gives q, J_a and the actuated rates; the passive rates are Pinocchio's
+        r = loop_rates(robot, poses, pose_dot, pose_ddot)  # raises first for unassemblable poses
+        check_poses(robot, poses, r.J_a, working_mode)
+        q, act = r.q, robot.actuated_v
+        qa_d, qa_dd = r.v[:, act], r.a[:, act]
         ws = robot.default_workspace() if ws is None else ws
         m, d, rs = robot.model, ws.data, robot.row_sets
-        act, pas = robot.actuated_v, robot.passive_v
+        pas = robot.passive_v
         first = rs.first(q)
         calcs = [(cm.calc, cd) for cm, cd in zip(robot.constraint_models, ws.constraint_datas)]
         accel_error = np.empty((len(calcs), 3))

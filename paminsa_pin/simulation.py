@@ -37,7 +37,6 @@ from .dynamics import reduced_mass_matrix
 from .exceptions import PaminsaError
 from .geometry import actuation_rates, check_legs, kernel_parameters, wrap
 from .kinematics import platform_pose, tree_configurations
-from .loop_rates import kernel_maps
 
 if TYPE_CHECKING:
     from .model import PaminsaModel, Workspace
@@ -91,7 +90,7 @@ class _PoseDynamics:
     def __init__(self, robot: PaminsaModel, ws: Workspace):
         self.robot, self.ws = robot, ws
         self.par = kernel_parameters(robot.params)
-        self.qmap, mpairs = kernel_maps(robot)
+        self.qmap, mpairs = robot.tree_map, robot.mass_pattern
         self.model = _pose_kernel.pack_model(self.par, self.qmap, mpairs)
         self.work = np.zeros(_pose_kernel.stage_size(robot.nv))
         views = _kernel.work_views(self.work, robot.nv) | _pose_kernel.stage_views(self.work, robot.nv)

@@ -18,7 +18,6 @@ from hypothesis import strategies as st
 
 import paminsa_pin as pp
 from paminsa_pin import _kernel, geometry, routes
-from paminsa_pin.loop_rates import kernel_maps
 
 
 def _one_by_one(fn, *batches):
@@ -111,7 +110,7 @@ def test_single_sample_input_checks(robot):
 def test_kernel_flags_are_conservative(robot, pose):
     """Where numpy's condition number exceeds max_condition the kernel flags ILL_CONDITIONED, and
     where geometry.working_mode_mask refuses the pose it flags OTHER_MODE: never a miss."""
-    par, qmap = geometry.kernel_parameters(robot.params), kernel_maps(robot)[0]
+    par, qmap = geometry.kernel_parameters(robot.params), robot.tree_map
     work = np.empty(_kernel.work_size(robot.nv))
     status = _kernel.sample_state(par, robot.max_condition, qmap, pose, np.zeros(4), np.zeros(4), work, True)
     if status & (_kernel.ON_AXIS | _kernel.UNASSEMBLED):
@@ -134,7 +133,7 @@ def test_actuation_map_spans_the_closures_null_space(robot, random_poses):
 
 
 def test_mass_pattern_holds_every_nonzero_of_the_mass_matrix(robot, random_poses):
-    pairs = kernel_maps(robot)[1]
+    pairs = robot.mass_pattern
     mask = np.zeros((robot.nv, robot.nv), dtype=bool)
     mask[pairs[:, 0], pairs[:, 1]] = mask[pairs[:, 1], pairs[:, 0]] = True
     d = robot.model.createData()
