@@ -197,6 +197,12 @@ def stage_times(duration: float, dt: float) -> np.ndarray:
     return np.stack([t, t + dt / 2, t + dt], axis=1)
 
 
+def _all_stage_times(grid: np.ndarray) -> np.ndarray:
+    """The stage times of ``grid`` (:func:`stage_times`) in the order the run meets them, flat (s):
+    three per step, then the last step's first."""
+    return np.concatenate([grid[:-1].ravel(), grid[-1:, 0]])
+
+
 class _TrajectoryEfforts:
     """The exact inverse-dynamics efforts of a trajectory at a run's stage times (see
     :func:`trajectory_efforts`)."""
@@ -205,7 +211,7 @@ class _TrajectoryEfforts:
         self.robot, self.trajectory = robot, trajectory
         times: dict[float, int] = {}
         grid = stage_times(duration, dt)
-        for s in [*grid[:-1].ravel().tolist(), grid[-1, 0]]:
+        for s in _all_stage_times(grid).tolist():
             times.setdefault(s, len(times))
         self._index = times
         self._tau = robot.inverse_dynamics(*trajectory.at(np.fromiter(times, float, len(times))))
@@ -239,7 +245,7 @@ def trajectory_efforts(robot: Paminsa, trajectory, duration: float, dt: float
 def _stage_table(efforts, grid: np.ndarray) -> np.ndarray:
     """State-independent efforts at every stage time of ``grid`` (:func:`stage_times`), one
     vectorized ``efforts.at`` call: (steps + 1, 3, 4) (the last step only has its first stage)."""
-    times = np.concatenate([grid[:-1].ravel(), grid[-1:, 0]])
+    times = _all_stage_times(grid)
     values = np.asarray(efforts.at(times), dtype=float)
     if values.shape != (len(times), 4) or not np.all(np.isfinite(values)):
         raise ValueError(f"efforts.at must give 4 finite values per stage time, got shape {values.shape}")
