@@ -85,16 +85,23 @@ def finite(unit: str):
     return _number_type(unit, lambda v: True, "finite number")
 
 
-def grid_points(text: str) -> int:
-    """Argument type: an integer ≥ 2 (grid points per axis)."""
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value < 2:
-        raise argparse.ArgumentTypeError(f"must be an integer ≥ 2 (grid points per axis), "
-                                         f"got {text.strip()!r}")
-    return value
+def integer_at_least(low: int, what: str):
+    """Argument type: an integer ≥ ``low``, ``what`` naming it in the error."""
+
+    def check(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = low - 1
+        if value < low:
+            raise argparse.ArgumentTypeError(f"must be an integer ≥ {low} ({what}), got {text.strip()!r}")
+        return value
+
+    return check
+
+
+#: argument type: an integer ≥ 2 (grid points per axis)
+grid_points = integer_at_least(2, "grid points per axis")
 
 
 def input_file(text: str) -> Path:

@@ -5,18 +5,10 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..cli_types import input_file, output_file
+from ..cli_types import input_file, integer_at_least, output_file
 
-
-def workers_count(text: str) -> int:
-    """Argument type: an integer ≥ 1 (worker processes)."""
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be an integer ≥ 1 (worker processes), got {text.strip()!r}")
-    return value
+#: argument type: an integer ≥ 1 (worker processes)
+workers_count = integer_at_least(1, "worker processes")
 
 
 def scheduler_name(text: str) -> str:
