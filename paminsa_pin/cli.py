@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import gc
 import json
 import re
 import sys
@@ -359,6 +360,18 @@ def _protect_negative(argv: list[str]) -> list[str]:
     return [" " + a if re.match(r"^-(\d|\.\d)", a) else a for a in argv]
 
 
+def _release(interrupt: KeyboardInterrupt) -> None:
+    """Let the interrupted work go: clear its frames and collect what they held. An object the
+    interrupt left half-built may fail to finalise (a progress bar interrupted in its constructor
+    has no position to clear); after Ctrl-C that is no news, so it is not printed."""
+    hook, sys.unraisablehook = sys.unraisablehook, lambda unraisable: None
+    try:
+        traceback.clear_frames(interrupt.__traceback__)
+        gc.collect()
+    finally:
+        sys.unraisablehook = hook
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run ``paminsa`` with ``argv`` (default ``sys.argv[1:]``); return the exit status."""
     argv = _protect_negative(sys.argv[1:] if argv is None else list(argv))
@@ -373,7 +386,7 @@ def main(argv: list[str] | None = None) -> int:
             return 2
         args.func(args)  # values keep _protect_negative's leading space: the parsers strip it
     except KeyboardInterrupt as exc:
-        traceback.clear_frames(exc.__traceback__)  # the work lets go first (a progress bar ends its line)
+        _release(exc)  # the work lets go first (a progress bar ends its line)
         print("paminsa: interrupted", file=sys.stderr)
         return INTERRUPTED
     except UsageError as exc:

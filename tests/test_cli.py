@@ -372,6 +372,30 @@ def test_interrupt_exits_130_with_one_line(capsys, monkeypatch, tmp_path, args):
     assert list(tmp_path.iterdir()) == []
 
 
+def test_interrupt_mid_construction_prints_one_line(capsys, monkeypatch, tmp_path):
+    """Ctrl-C inside an object's constructor (tqdm's, seen in CI) leaves it half-built; its failing
+    finaliser must not add an 'Exception ignored' traceback to the one line."""
+    class HalfBuilt:
+        def __init__(self):
+            raise KeyboardInterrupt  # before the attribute __del__ needs
+
+        def __del__(self):
+            self.position.clear()
+
+    def interrupted():
+        HalfBuilt()
+
+    def recorder(unraisable):  # what Python would print as "Exception ignored in ..."
+        printed.append(unraisable.exc_type)
+
+    printed: list = []
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(cli.PaminsaParameters, "paper", staticmethod(interrupted))
+    monkeypatch.setattr(sys, "unraisablehook", recorder)
+    assert call(capsys, "balance") == (130, "", "paminsa: interrupted\n")
+    assert printed == [] and sys.unraisablehook is recorder  # nothing printed, the hook restored
+
+
 @pytest.mark.parametrize("progress", [False, True], ids=["json", "progress-bar"])
 def test_ctrl_c_during_report(tmp_path, progress):
     """SIGINT while the report works: exit 130, one line (after the progress bar's own line, which
