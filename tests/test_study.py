@@ -264,6 +264,28 @@ def test_embedded_cluster_equals_serial_bit_for_bit(designs, serial):
     assert not _children() - before
 
 
+def _worker_settings(dask_worker=None):
+    import dask
+
+    return (os.environ.get("MALLOC_TRIM_THRESHOLD_"), os.environ.get("OMP_NUM_THREADS"),
+            dask.config.get("distributed.worker.profile.enabled"), sorted(dask_worker.periodic_callbacks))
+
+
+def test_embedded_workers_allocate_as_the_caller_and_are_not_profiled(client):
+    """Dask's memory trimming and stack profiler are off in the embedded cluster's workers only."""
+    import dask
+
+    settings = client.run(_worker_settings)
+    assert len(settings) == 2
+    for trim, omp, profiled, callbacks in settings.values():
+        assert trim == os.environ.get("MALLOC_TRIM_THRESHOLD_")  # as this process: glibc's default here
+        assert omp == "1"  # Dask's other pre-spawn settings are kept
+        assert profiled is False and not any(name.startswith("profile") for name in callbacks)
+        assert "heartbeat" in callbacks
+    assert dask.config.get("distributed.worker.profile.enabled") is True  # the caller's config untouched
+    assert "MALLOC_TRIM_THRESHOLD_" in dask.config.get("distributed.nanny.pre-spawn-environ")
+
+
 class PeakProcessing(SchedulerPlugin):
     """Scheduler plugin: the largest number of study tasks processing at once."""
 
@@ -299,7 +321,10 @@ def test_killed_worker_every_row_once(client, designs, serial):
     table = result["table"]
     assert table["design_id"].is_unique and len(table) == len(designs)
     same(table, serial)
-    assert pid not in client.run(os.getpid).values()  # the nanny restarted a fresh process
+    client.wait_for_workers(2, timeout=60)
+    assert pid not in client.run(os.getpid).values()  # the nanny restarted a fresh process ...
+    for trim, _, profiled, _ in client.run(_worker_settings).values():  # ... with the embedded settings
+        assert trim == os.environ.get("MALLOC_TRIM_THRESHOLD_") and profiled is False
     assert 2 <= peak.peak <= 4  # 8 tasks of one design, at most max_in_flight = 4 submitted at once
 
 

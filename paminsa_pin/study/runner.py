@@ -49,7 +49,8 @@ def run(designs, *, base: PaminsaParameters | None = None, scheduler=None, worke
         :class:`Designs`' own base if both are given.
     scheduler : None, "serial", str or dask.distributed.Client
         ``None``: an embedded ``LocalCluster`` on 127.0.0.1, ``workers`` single-threaded worker
-        processes (default: one per core), no dashboard, shut down afterwards; ``"serial"``: an
+        processes (default: one per core), no dashboard, the settings of
+        :func:`embedded_cluster`, shut down afterwards; ``"serial"``: an
         in-process loop, no Dask; ``"tcp://host:port"``: the scheduler of an existing cluster;
         a ``Client``: used as is (not closed).
     workers : int, optional
@@ -176,21 +177,50 @@ def check_scheduler(scheduler) -> None:
 def client_for(scheduler, workers: int | None = None):
     """A ``dask.distributed.Client`` for ``scheduler`` as :func:`run` reads it (``None``: the embedded
     LocalCluster of ``workers`` processes; an address; a Client), closed afterwards if made here."""
-    from dask.distributed import Client, LocalCluster
+    from dask.distributed import Client
 
     check_scheduler(scheduler)
     if isinstance(scheduler, Client):
         yield scheduler
     elif scheduler is None:
-        n = workers or os.cpu_count() or 1
-        # no dashboard; the scheduler's HTTP routes (health, metrics) on a free port of 127.0.0.1
-        with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                          dashboard_address=None, scheduler_kwargs={"dashboard_address": "127.0.0.1:0"}
-                          ) as cluster, Client(cluster) as client:
+        with embedded_cluster(workers or os.cpu_count() or 1) as cluster, Client(cluster) as client:
             yield client
     else:
         with Client(scheduler) as client:
             yield client
+
+
+def embedded_cluster(workers: int):
+    """The embedded ``LocalCluster``: ``workers`` single-threaded worker processes on 127.0.0.1.
+
+    No dashboard; the scheduler's HTTP routes (health, metrics) listen on a free port of
+    127.0.0.1. Two of Dask's defaults serve workers that hold data and a dashboard that shows their
+    profile; a study's workers hold a few MB and there is no dashboard, and both cost evaluation
+    time, so they differ here (and only here: an existing cluster keeps its own settings):
+
+    - ``MALLOC_TRIM_THRESHOLD_``, which Dask's nannies set so that freed memory goes back to the
+      OS at once, also switches off glibc's adaptive mmap threshold: every large numpy array is
+      then mapped and unmapped afresh, 8–15 % of a design's evaluation (measured serially). It is
+      not set, so the workers allocate as the calling process does.
+    - The statistical profiler samples the worker's Python stack every 10 ms from the event-loop
+      thread, taking the GIL from the evaluation (half of which is pure-Python xacro expansion).
+      It is off.
+
+    The caller's Dask configuration is left as it was; a worker restarted by its nanny (after its
+    process died) has the same settings.
+    """
+    import dask
+    from dask.distributed import LocalCluster
+
+    # a copy of the "distributed" section, which later changes to the global configuration cannot
+    # reach: a nanny merges its config= over the global one key by key at the top level only
+    settings = dask.config.merge(dask.config.get("distributed"), {"worker": {"profile": {"enabled": False}}})
+    environ = settings["nanny"]["pre-spawn-environ"]
+    environ.pop("MALLOC_TRIM_THRESHOLD_", None)
+    with dask.config.set({"distributed.nanny.pre-spawn-environ": environ}):  # read once by each nanny
+        return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                            dashboard_address=None, scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
+                            config={"distributed": settings})
 
 
 def _on_dask(client, todo: list[dict], base: PaminsaParameters, poses: PoseSample,
