@@ -449,7 +449,9 @@ def bench_study(c: Context) -> list[dict]:
 
     space = study.DesignSpace(ranges={"k": (2.5, 4.0), "l_B4": (0.55, 0.70)},
                               choices={"balance": ["none", "joint7", "B3:0.05"]})
-    n, reps = (8, 1) if c.quick else (24, 5)  # the shared machine's parallel capacity varies: more, longer repetitions
+    # the shared machine's parallel capacity varies: several repetitions, each long enough that the
+    # tail (one worker idle while the other ends its last design, half a design on average) is small
+    n, reps = (8, 1) if c.quick else (48, 5)
     serial, cluster = [], []
     study.run(space.sample(4, seed=100), scheduler="serial", progress=False)
     t0 = time.perf_counter()
@@ -463,13 +465,14 @@ def bench_study(c: Context) -> list[dict]:
                 t0 = time.perf_counter()
                 study.run(designs, scheduler=scheduler, progress=False)
                 times.append(time.perf_counter() - t0)
-    ratio = statistics.median(s / p for s, p in zip(serial, cluster))
+    ratios = [s / p for s, p in zip(serial, cluster)]
+    ratio = statistics.median(ratios)
     per_design = statistics.median(serial) / n
     return [
         item("design study, serial", 1 / per_design, "designs/s", 1.0, "serial throughput", None, designs=n,
              repeats=reps),
         item("design study, embedded LocalCluster of 2 workers", n / statistics.median(cluster), "designs/s",
-             ratio, "serial throughput", ">= 1.7", designs=n, repeats=reps),
+             ratio, "serial throughput", ">= 1.7", designs=n, repeats=reps, ratios=ratios),
         item("design study, seconds per design (serial)", per_design, "s", per_design / c.rnea, "bare pin.rnea",
              None),
         item("design study, embedded cluster start-up (2 workers)", startup, "s", startup / per_design,

@@ -268,21 +268,32 @@ def _worker_settings(dask_worker=None):
     import dask
 
     return (os.environ.get("MALLOC_TRIM_THRESHOLD_"), os.environ.get("OMP_NUM_THREADS"),
-            dask.config.get("distributed.worker.profile.enabled"), sorted(dask_worker.periodic_callbacks))
+            {key: dask.config.get(f"distributed.{key}") for key in runner.EMBEDDED_SETTINGS},
+            {name: pc.callback_time for name, pc in dask_worker.periodic_callbacks.items()})
 
 
-def test_embedded_workers_allocate_as_the_caller_and_are_not_profiled(client):
-    """Dask's memory trimming and stack profiler are off in the embedded cluster's workers only."""
-    import dask
-
-    settings = client.run(_worker_settings)
+def _check_embedded(settings: dict) -> None:
     assert len(settings) == 2
-    for trim, omp, profiled, callbacks in settings.values():
+    for trim, omp, config, callbacks in settings.values():
         assert trim == os.environ.get("MALLOC_TRIM_THRESHOLD_")  # as this process: glibc's default here
         assert omp == "1"  # Dask's other pre-spawn settings are kept
-        assert profiled is False and not any(name.startswith("profile") for name in callbacks)
+        assert config == runner.EMBEDDED_SETTINGS
+        assert not any(name.startswith("profile") for name in callbacks)
+        assert callbacks["tick"] == 1000 and callbacks["monitor"] == 5000  # ms
         assert "heartbeat" in callbacks
-    assert dask.config.get("distributed.worker.profile.enabled") is True  # the caller's config untouched
+
+
+def test_embedded_cluster_settings(client):
+    """Dask's memory trimming, stack profiler and 20-ms ticks are off in the embedded cluster only."""
+    import dask
+
+    _check_embedded(client.run(_worker_settings))
+    servers = [client.cluster.scheduler, *client.cluster.workers.values()]  # in this process: the nannies
+    assert all(server.periodic_callbacks["tick"].callback_time == 1000 for server in servers)
+    nanny_memory = [nanny.periodic_callbacks["memory_monitor"].callback_time for nanny in servers[1:]]
+    assert nanny_memory == [1000, 1000]
+    assert dask.config.get("distributed.admin.tick.interval") == "20ms"  # the caller's configuration untouched
+    assert dask.config.get("distributed.worker.profile.enabled") is True
     assert "MALLOC_TRIM_THRESHOLD_" in dask.config.get("distributed.nanny.pre-spawn-environ")
 
 
@@ -323,8 +334,7 @@ def test_killed_worker_every_row_once(client, designs, serial):
     same(table, serial)
     client.wait_for_workers(2, timeout=60)
     assert pid not in client.run(os.getpid).values()  # the nanny restarted a fresh process ...
-    for trim, _, profiled, _ in client.run(_worker_settings).values():  # ... with the embedded settings
-        assert trim == os.environ.get("MALLOC_TRIM_THRESHOLD_") and profiled is False
+    _check_embedded(client.run(_worker_settings))  # ... with the embedded settings
     assert 2 <= peak.peak <= 4  # 8 tasks of one design, at most max_in_flight = 4 submitted at once
 
 

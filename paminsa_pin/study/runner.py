@@ -190,37 +190,59 @@ def client_for(scheduler, workers: int | None = None):
             yield client
 
 
+#: Dask's settings that differ in the embedded cluster (its scheduler, nannies and workers), and why.
+#: Dask's defaults serve long-lived workers that hold data and a dashboard that shows them; a
+#: study's workers hold a few MB, run CPU-bound tasks of 0.1–1 s, and there is no dashboard. On two
+#: cores the defaults cost 10 % of a core with the cluster idle, and a design took 15–25 % longer
+#: on a worker than in the calling process.
+EMBEDDED_SETTINGS: dict[str, object] = {
+    # the statistical profiler samples each worker's Python stack every 10 ms from its event loop
+    # thread, taking the GIL from the evaluation (half of which is pure-Python xacro expansion)
+    "worker.profile.enabled": False,
+    # the event loop's health check (a warning when it was blocked for `tick.limit`, 3 s) ran every
+    # 20 ms in every process; it still catches a 3-s block
+    "admin.tick.interval": "1s",
+    # the nanny's check of its worker's memory against the limit (pause, spill, restart)
+    "worker.memory.monitor-interval": "1s",
+    # CPU, memory and network samples for the dashboard's plots
+    "admin.system-monitor.interval": "5s",
+}
+
+
 def embedded_cluster(workers: int):
     """The embedded ``LocalCluster``: ``workers`` single-threaded worker processes on 127.0.0.1.
 
     No dashboard; the scheduler's HTTP routes (health, metrics) listen on a free port of
-    127.0.0.1. Two of Dask's defaults serve workers that hold data and a dashboard that shows their
-    profile; a study's workers hold a few MB and there is no dashboard, and both cost evaluation
-    time, so they differ here (and only here: an existing cluster keeps its own settings):
-
-    - ``MALLOC_TRIM_THRESHOLD_``, which Dask's nannies set so that freed memory goes back to the
-      OS at once, also switches off glibc's adaptive mmap threshold: every large numpy array is
-      then mapped and unmapped afresh, 8–15 % of a design's evaluation (measured serially). It is
-      not set, so the workers allocate as the calling process does.
-    - The statistical profiler samples the worker's Python stack every 10 ms from the event-loop
-      thread, taking the GIL from the evaluation (half of which is pure-Python xacro expansion).
-      It is off.
-
-    The caller's Dask configuration is left as it was; a worker restarted by its nanny (after its
-    process died) has the same settings.
+    127.0.0.1. The settings of :data:`EMBEDDED_SETTINGS` apply, and Dask's
+    ``MALLOC_TRIM_THRESHOLD_`` is not set in the workers: set so that freed memory goes back to
+    the OS at once, it also switches off glibc's adaptive mmap threshold, so that every large
+    numpy array is mapped and unmapped afresh (8–15 % of a design's evaluation, measured
+    serially); the workers allocate as the calling process does. Only here: an existing cluster
+    keeps its own settings, and the caller's Dask configuration is left as it was. A worker
+    restarted by its nanny (after its process died) has the same settings.
     """
     import dask
     from dask.distributed import LocalCluster
 
     # a copy of the "distributed" section, which later changes to the global configuration cannot
     # reach: a nanny merges its config= over the global one key by key at the top level only
-    settings = dask.config.merge(dask.config.get("distributed"), {"worker": {"profile": {"enabled": False}}})
-    environ = settings["nanny"]["pre-spawn-environ"]
-    environ.pop("MALLOC_TRIM_THRESHOLD_", None)
-    with dask.config.set({"distributed.nanny.pre-spawn-environ": environ}):  # read once by each nanny
+    settings = dask.config.merge(dask.config.get("distributed"), _nested(EMBEDDED_SETTINGS))
+    settings["nanny"]["pre-spawn-environ"].pop("MALLOC_TRIM_THRESHOLD_", None)
+    with dask.config.set({"distributed": settings}):  # the scheduler and nannies read it as they start
         return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
                             dashboard_address=None, scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
                             config={"distributed": settings})
+
+
+def _nested(dotted: dict[str, object]) -> dict:
+    out: dict = {}
+    for key, value in dotted.items():
+        *path, last = key.split(".")
+        node = out
+        for part in path:
+            node = node.setdefault(part, {})
+        node[last] = value
+    return out
 
 
 def _on_dask(client, todo: list[dict], base: PaminsaParameters, poses: PoseSample,
