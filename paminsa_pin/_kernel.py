@@ -1,4 +1,4 @@
-"""The closed forms of the specification (§1, §3, §4) and their rates, compiled once (numba).
+"""The closed forms (docs/machine.md, docs/pantograph.md, docs/closed-forms.md) and their rates, compiled once (numba).
 
 One per-sample function, :func:`_sample`, writes the formulas of the leg geometry (P5, β, θ, X1,
 X4, point 9 by the robust two-circle formula, φ, ψ, Z), the rates of P5 and of its polar
@@ -92,7 +92,7 @@ def _wrap(a):
 @_jit
 def _point9(l8, l4, X1, X4, z5):
     """Point 9 (r9, h9) and ρ = |P8P5| in the leg plane: the lower intersection of the circles
-    of radius l_B8 about P8 and l_B4 about P5 (specification §3), robust near the flat pantograph."""
+    of radius l_B8 about P8 and l_B4 about P5 (docs/pantograph.md), robust near the flat pantograph."""
     dr, dh = X1 - X4, z5
     rho = math.hypot(dr, dh)
     a = (l8**2 - l4**2 + rho**2) / (2 * rho)
@@ -102,7 +102,7 @@ def _point9(l8, l4, X1, X4, z5):
 
 @_jit
 def _p5(par, x, y, th, z, leg):
-    """P5 of a leg (specification §1): (x, y) + R_pl (cos, sin)(θ + γ_k), z + l_B5; and the
+    """P5 of a leg (docs/machine.md): (x, y) + R_pl (cos, sin)(θ + γ_k), z + l_B5; and the
     cosine and sine of θ + γ_k."""
     ang = th + par[_GAMMA + leg]
     c, s = math.cos(ang), math.sin(ang)

@@ -1,4 +1,4 @@
-"""Static balancing by mass redistribution (the paper's eqs. (7)–(8), specification §6).
+"""Static balancing by mass redistribution (the paper's eqs. (7)–(8), docs/balancing.md).
 
 The legs load M1–M3 only through the heights z9_k, with the coefficient M_p2 (Appendix 2);
 Q1 = Q2 = Q3 = 0 for every pose ⇔ M_p2 = 0. A counterweight on each leg — at joint 7, or on

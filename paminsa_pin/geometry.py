@@ -1,4 +1,5 @@
-"""Closed-form geometry of the PAMINSA (specification §1, §3, §4), vectorized over batches.
+"""Closed-form geometry of the PAMINSA (docs/machine.md, docs/pantograph.md, docs/closed-forms.md),
+vectorized over batches.
 
 No Pinocchio: the paper's analytic model builds on this module too. The closed forms of the
 legs and their rates are the compiled kernel's (:mod:`paminsa_pin._kernel`, one loop over the
@@ -28,7 +29,7 @@ NOMINAL_POSE = np.array([0.0, 0.0, 0.0, -0.3])
 NOMINAL_POSE.flags.writeable = False
 #: the working modes a pose may be in: the nominal one (that of H0), or any
 WORKING_MODES = ("nominal", "any")
-#: the regular test region of the specification §1: (low, high) of x, y (m), θ (rad), z (m)
+#: the regular test region (docs/index.md#regular-test-region): (low, high) of x, y (m), θ (rad), z (m)
 REGULAR_REGION = ((-0.15, 0.15), (-0.15, 0.15), (-np.pi / 3, np.pi / 3), (-0.7, -0.2))
 
 
@@ -38,7 +39,7 @@ def wrap(angle):
 
 
 def axis_points(params: PaminsaParameters) -> np.ndarray:
-    """Horizontal positions e_k of the three actuator axes, (3, 2) m (specification §1)."""
+    """Horizontal positions e_k of the three actuator axes, (3, 2) m (docs/machine.md)."""
     rb = params.R_b
     return np.array([[-np.sqrt(3) / 2 * rb, -rb / 2], [np.sqrt(3) / 2 * rb, -rb / 2], [0.0, rb]])
 
@@ -88,12 +89,12 @@ def kernel_parameters(params: PaminsaParameters) -> np.ndarray:
 
 
 def platform_points(params: PaminsaParameters, poses: np.ndarray) -> np.ndarray:
-    """Points P5_k above the platform attachments, (N, 3, 3) m (specification §1)."""
+    """Points P5_k above the platform attachments, (N, 3, 3) m (docs/machine.md)."""
     return _kernel.platform_points(kernel_parameters(params), np.ascontiguousarray(poses, dtype=float))
 
 
 def point9(params: PaminsaParameters, X1, X4, z5):
-    """Point 9 in the leg plane (lower intersection of the two circles, specification §3).
+    """Point 9 in the leg plane (lower intersection of the two circles, docs/pantograph.md).
 
     ``X1``, ``X4``, ``z5`` (m) broadcast together. Returns ``(r9, h9, rho)`` (m);
     ``rho = |P8P5|`` must lie in ``params.rho_range``.
@@ -154,7 +155,7 @@ def closed_forms(params: PaminsaParameters, poses: np.ndarray, pose_dot=None, po
 
 
 def leg_geometry(params: PaminsaParameters, poses: np.ndarray) -> LegGeometry:
-    """In-plane geometry of every leg (specification §4) for poses of shape (N, 4).
+    """In-plane geometry of every leg (docs/closed-forms.md) for poses of shape (N, 4).
 
     Raises :class:`WorkspaceError` where a pantograph cannot assemble and
     :class:`SingularityError` where a point P5 is on its actuator axis.
@@ -166,7 +167,7 @@ def leg_geometry(params: PaminsaParameters, poses: np.ndarray) -> LegGeometry:
 
 
 def inverse_geometry(params: PaminsaParameters, pose, *, working_mode: str = "nominal") -> np.ndarray:
-    """Inverse geometric model (specification §4): pose (x, y, θ, z) → q_a = (θ1, θ2, θ3, Z).
+    """Inverse geometric model (docs/closed-forms.md): pose (x, y, θ, z) → q_a = (θ1, θ2, θ3, Z).
 
     Parameters
     ----------
@@ -214,7 +215,7 @@ def _jacobian(par: np.ndarray, poses: np.ndarray) -> np.ndarray:
 
 
 def direct_geometry(params: PaminsaParameters, q_a) -> np.ndarray:
-    """Closed-form direct geometric model (specification §4): both assembly modes.
+    """Closed-form direct geometric model (docs/closed-forms.md): both assembly modes.
 
     Parameters
     ----------

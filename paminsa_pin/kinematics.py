@@ -1,6 +1,6 @@
 """Closed-loop kinematics: tree configurations, pose checks and forward geometry.
 
-``configuration`` places the tree on the loop from the closed form of the specification §4;
+``configuration`` places the tree on the loop from the closed form of docs/closed-forms.md;
 ``forward_geometry`` solves the closures with Pinocchio (Gauss-Newton on the anchors'
 residuals). The consistent rates of the tree are the loop routes' (:mod:`paminsa_pin.routes`).
 """
@@ -50,7 +50,7 @@ def check_regular(robot: PaminsaModel, poses: np.ndarray, J_a: np.ndarray | None
 def tree_configurations(robot: PaminsaModel, poses: np.ndarray) -> np.ndarray:
     """Tree configurations (N, nq) for checked poses (N, 4) (m, rad); see :func:`configuration`.
 
-    The closed form (specification §4) placed by the kernel (:mod:`paminsa_pin._kernel`, the map
+    The closed form (docs/closed-forms.md) placed by the kernel (:mod:`paminsa_pin._kernel`, the map
     the robot's ``tree_map``): joints 10 and 2 at θ_k, slider 8' at X4,
     pins 8 at φ (B8) and ψ (B7), pin 9 at ψ − φ, pin 7 at φ − ψ; leg 1's joint 5 at −ψ_1 and
     joint 6 at θ − β_1; joint 1 (M4) at Z. Raises like :func:`~paminsa_pin.geometry.leg_geometry`.

@@ -1,7 +1,7 @@
 """Closed-form states of the tree on the closed loop: q(p), K = ∂q/∂p, v = K ṗ, a = K p̈ + K̇ ṗ.
 
 Every tree joint is a closed-form function q(p) of the platform pose p = (x, y, θ, z)
-(:func:`paminsa_pin.kinematics.tree_configurations`, specification §4). This module
+(:func:`paminsa_pin.kinematics.tree_configurations`, docs/closed-forms.md). This module
 differentiates it exactly, vectorized over batches. With J_a = ∂q_a/∂p (``geometry``),
 E = ∂q/∂q_a = K J_a⁻¹, so the actuators' share of a tree effort b (gravity terms, RNEA) is the
 Jacobian-transpose map τ_a = Eᵀ b = J_a⁻ᵀ (Kᵀ b) of the paper's eqs. (1)–(3), Kᵀ b being the

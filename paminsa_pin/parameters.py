@@ -36,7 +36,7 @@ DERIVED = ("l_B7", "l_B8")
 
 @dataclass(frozen=True)
 class Counterweight:
-    """A balancing mass added to one leg (specification §6).
+    """A balancing mass added to one leg (docs/balancing.md).
 
     Attributes
     ----------
@@ -142,7 +142,7 @@ class PaminsaParameters:
     # ------------------------------------------------------------------ construction
     @classmethod
     def paper(cls) -> PaminsaParameters:
-        """The Appendix-4 set of the paper (typos corrected, specification §2), unbalanced."""
+        """The Appendix-4 set of the paper (typos corrected, docs/parameters.md), unbalanced."""
         return cls()
 
     def __post_init__(self) -> None:

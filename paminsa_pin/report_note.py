@@ -292,7 +292,7 @@ def _dynamics_blocks(n: dict, sections: dict) -> list[Block]:
               caption="Peak efforts (Pinocchio, closed-loop RNEA), and the largest difference of the paper's "
                       "model as printed from them, relative to each actuator's peak."),
         Paragraph(
-            f"The paper's model corrected (specification §8) agrees with Pinocchio to "
+            f"The paper's model corrected (docs/typos.md) agrees with Pinocchio to "
             f"{pct(dy['rel_diff_paper_corrected'])} of each actuator's peak; as printed it differs by up to "
             f"{pct(dy['rel_diff_paper_printed'])} (mostly M_p2's repeated line in Appendix 2)."
         ),

@@ -2,9 +2,9 @@
 
 * ``robot``: one :class:`paminsa_pin.model.Paminsa` of the paper's set for the whole session;
 * ``params``: the paper's parameter set;
-* ``random_poses`` / :func:`regular_poses`: ≥ 500 random poses of the regular test region of the
-  specification (§1: |x|, |y| ≤ 0.15 m, |θ| ≤ 60°, z ∈ [−0.7, −0.2] m), fixed seed, without
-  the few poses within 5 cm of an actuator axis or with cond(J_a[:3, :3]) > 1e3;
+* ``random_poses`` / :func:`regular_poses`: ≥ 500 random poses of the regular test region
+  (docs/index.md#regular-test-region: |x|, |y| ≤ 0.15 m, |θ| ≤ 60°, z ∈ [−0.7, −0.2] m), fixed
+  seed, without the few poses within 5 cm of an actuator axis or with cond(J_a[:3, :3]) > 1e3;
 * hypothesis strategies :func:`poses_in` (any box), :data:`regular_pose` and :data:`wide_pose`.
 """
 
@@ -32,13 +32,13 @@ SEED = 20050924  # DETC2005, 24–28 September 2005
 N_DRAWS = 560
 MIN_POSES = 500
 
-#: the regular test region (spec §1): (low, high) of x, y, θ, z
+#: the regular test region (docs/index.md#regular-test-region): (low, high) of x, y, θ, z
 REGULAR_BOX = ((-0.15, 0.15), (-0.15, 0.15), (-np.pi / 3, np.pi / 3), (-0.7, -0.2))
-#: a wider box with unreachable and singular poses (spec §1: z up to −0.1 or down to −0.8, and
-#: beyond: rotations up to ±180°, legs folding or over-stretching)
+#: a wider box with unreachable and singular poses (docs/index.md#regular-test-region: z up to
+#: −0.1 or down to −0.8, and beyond: rotations up to ±180°, legs folding or over-stretching)
 WIDE_BOX = ((-0.35, 0.35), (-0.35, 0.35), (-np.pi, np.pi), (-1.3, 0.3))
 
-#: reference poses of the specification §5
+#: reference poses of docs/reference-poses.md
 H0 = np.array([0.0, 0.0, 0.0, -0.3])
 S = np.array([0.05, -0.03, np.pi / 3, -0.3])
 POSE_RATES = np.array([0.3, -0.2, 0.5, 0.1])
@@ -53,9 +53,9 @@ def regular_poses(params: PaminsaParameters | None = None, n_draws: int = N_DRAW
     x1, rho = leg_distances(params, poses)
     cond = np.linalg.cond(geometry.actuation_jacobian(params, poses)[:, :3, :3])
     lo, hi = params.rho_range
-    # Not in the brief's filter, but needed: contrary to spec §1 ("every pose of it is
-    # reachable") about 6e-5 of the region (z ≈ −0.2 with some X1 < 0.08 m) folds a pantograph,
-    # |P8P5| < l_B4 − l_B8; leg_geometry would raise a WorkspaceError there (correctly).
+    # Not in the brief's filter, but needed (docs/index.md#regular-test-region): about 6e-5 of
+    # the region (z ≈ −0.2 with some X1 < 0.08 m) folds a pantograph, |P8P5| < l_B4 − l_B8;
+    # leg_geometry would raise a WorkspaceError there (correctly).
     reachable = ((rho > lo * (1 + 1e-6)) & (rho < hi * (1 - 1e-6))).all(axis=1)
     return poses[(x1.min(axis=1) >= 0.05) & (cond <= 1e3) & reachable]
 

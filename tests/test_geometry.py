@@ -1,4 +1,5 @@
-"""Tests of paminsa_pin.geometry: the closed-form models of the specification §3–§5."""
+"""Tests of paminsa_pin.geometry: the closed-form models (docs/pantograph.md, docs/closed-forms.md,
+docs/reference-poses.md)."""
 
 from __future__ import annotations
 
@@ -9,7 +10,7 @@ from conftest import H0, POSE_RATES, S, angle_error, qa_error, random_rates
 from paminsa_pin import closures, geometry
 from paminsa_pin.exceptions import SingularityError, WorkspaceError
 
-# ---------------------------------------------------------------------- reference values (§5)
+# ---------------------------------------------------------------------- reference values (docs/reference-poses.md)
 QA_H0 = np.array([0.0, 0.0, 0.0, 0.351167])
 QA_S = np.array([-0.396843, -0.340456, -0.110465, 0.351167])
 PRINTED = 5e-7  # the specification prints 6 decimals
@@ -60,7 +61,8 @@ def test_wrap():
     assert np.allclose(w, [0, np.pi, np.pi, np.pi, 0.1, -0.1, 1e-3], atol=1e-14)
 
 
-# ---------------------------------------------------------------------- the pantograph in the plane (§3, §4)
+# ---------------------------------------------------------------------- the pantograph in the plane
+# (docs/pantograph.md, docs/closed-forms.md)
 def test_leg_geometry_identities(params, random_poses):
     g = geometry.leg_geometry(params, random_poses)
     k = params.k
@@ -134,7 +136,7 @@ def test_actuation_rates_velocity(params, random_poses):
     assert np.abs(qadd - ref).max() <= 1e-6
 
 
-# ---------------------------------------------------------------------- direct geometry (§4)
+# ---------------------------------------------------------------------- direct geometry (docs/closed-forms.md)
 def _split_modes(params, poses):
     qa = geometry.inverse_geometry(params, poses)
     modes = geometry.direct_geometry(params, qa)
@@ -224,7 +226,7 @@ def test_other_legs_named(params, leg):
 
 
 def test_z_zero_is_in_the_workspace(params):
-    # spec §1: "the formulas hold for z > 0 too"; at (0, 0, 0, 0) |P8P5| = hypot(0.375, 0.0275)
+    # docs/machine.md: "the formulas also hold for z > 0"; at (0, 0, 0, 0) |P8P5| = hypot(0.375, 0.0275)
     g = geometry.leg_geometry(params, np.array([[0.0, 0.0, 0.0, 0.0]]))
     assert np.allclose(g.X1, 0.25, atol=1e-15)
     assert np.all(np.hypot(g.X1 - g.X4, g.z5) > params.rho_range[0])

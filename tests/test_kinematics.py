@@ -25,7 +25,7 @@ from hypothesis import strategies as st
 from paminsa_pin import closures, geometry, kinematics, routes
 from paminsa_pin.exceptions import ConvergenceError, PaminsaError, SingularityError, WorkspaceError
 
-THETA_SINGULAR = np.arccos(0.1 / 0.35)  # spec §4: type-II singularity at x = y = 0, 73.40°
+THETA_SINGULAR = np.arccos(0.1 / 0.35)  # docs/working-modes.md: type-II singularity at x = y = 0, 73.40°
 
 
 @pytest.fixture(scope="module", params=routes.METHODS)
@@ -61,7 +61,7 @@ def test_configuration_platform_pose(robot, random_poses):
 
 
 def test_z_zero_pose_closes(robot):
-    # (0, 0, 0, 0) is inside the workspace (|P8P5| = 0.376 m ∈ [0.21, 1.05]), spec §1: z > 0 holds too
+    # (0, 0, 0, 0) is inside the workspace (|P8P5| = 0.376 m ∈ [0.21, 1.05]), docs/machine.md: z > 0 holds too
     q = robot.configuration([0.0, 0.0, 0.0, 0.0])
     assert np.abs(closures.residual(robot, q)).max() <= 1e-12
     assert angle_error(robot.forward_geometry(robot.inverse_geometry([0, 0, 0, 0.0])), [0, 0, 0, 0.0]).max() <= 1e-10
@@ -87,7 +87,7 @@ def test_forward_geometry_single_and_reference(robot):
         out = robot.forward_geometry(robot.inverse_geometry(pose), near=pose)
         assert out.shape == (4,)
         assert angle_error(out, pose).max() <= 1e-10
-    # from the printed q_a of spec §5, started at a perturbed pose
+    # from the printed q_a of docs/reference-poses.md, started at a perturbed pose
     out = robot.forward_geometry([-0.396843, -0.340456, -0.110465, 0.351167], near=S + [0.01, -0.01, 0.05, 0.0])
     assert angle_error(out, S).max() <= 1e-5
 
@@ -270,7 +270,7 @@ def test_type_ii_singularity(robot, params, sign):
         robot.forward_geometry(robot.inverse_geometry(pose), near=pose)
     with pytest.raises(SingularityError, match=r"\(sample 1\) at pose"):
         robot.state(np.array([H0, pose]))
-    # the singular angle of spec §4: J_a's horizontal block loses rank there
+    # the singular angle of docs/working-modes.md: J_a's horizontal block loses rank there
     J = geometry.actuation_jacobian(params, np.array([[0.0, 0.0, sign * THETA_SINGULAR, -0.3]]))[0, :3, :3]
     sv = np.linalg.svd(J, compute_uv=False)
     assert sv[-1] <= 1e-12 * sv[0]

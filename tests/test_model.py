@@ -1,6 +1,6 @@
 """Tests of paminsa_pin.model and paminsa_pin.closures: the tree, its frames against the
-pantograph of the specification §3, masses and inertias, closures, mobility, independent rows,
-kinetic and potential energy references (§5)."""
+pantograph of docs/pantograph.md, masses and inertias, closures, mobility, independent rows,
+kinetic and potential energy references (docs/reference-poses.md)."""
 
 from __future__ import annotations
 
@@ -90,7 +90,7 @@ def test_pantograph_identities_on_frames(robot, params, random_poses):
             P5_platform = pose[[0, 1, 3]] + [0, 0, params.l_B5] + params.R_pl * np.array([np.cos(gam), np.sin(gam), 0])
             upd("P5 = platform point", P5 - P5_platform)
             upd("P5 = geometry", P5 - p5_ref[i, leg - 1])
-            # the leg plane: P8 at h = 0 on the guide, P3 on the axis, points 9 in (r, h) of §3
+            # the leg plane: P8 at h = 0 on the guide, P3 on the axis, points 9 in (r, h) of docs/pantograph.md
             beta = g.beta[i, leg - 1]
             u = np.array([np.cos(beta), np.sin(beta), 0.0])
             origin = np.array([*e[leg - 1], 0.0])
@@ -155,7 +155,8 @@ def test_joint_inertias_per_body(robot, params):
 
 
 def _expected_inertials(p):
-    """Link name → (mass, com in the link frame, diagonal inertia) from the parameters (spec §2, §3)."""
+    """Link name → (mass, com in the link frame, diagonal inertia) from the parameters
+    (docs/parameters.md, docs/mass-model.md)."""
     z3 = np.zeros(3)
     out = {"platform": (p.m_pl, z3, None)}
     for leg in LEGS:
@@ -240,7 +241,7 @@ def test_centres_of_mass_in_the_world(robot, params, random_poses):
                 assert np.abs(world[L + name] - point).max() <= 1e-12, L + name
 
 
-# ---------------------------------------------------------------------- energies (spec §5)
+# ---------------------------------------------------------------------- energies (docs/reference-poses.md#energies)
 def _kinetic_energy(robot, pose, rates):
     q, v, _ = robot.state(pose, rates)
     return 0.5 * v @ mass_matrix(robot.model, robot.model.createData(), q) @ v

@@ -1,4 +1,5 @@
-"""Tests of the paper's analytic model (paminsa_pin.paper): spec §5, §6, §8 values, Lagrange checks."""
+"""Tests of the paper's analytic model (paminsa_pin.paper): the values of docs/reference-poses.md,
+docs/balancing.md and docs/typos.md, Lagrange checks."""
 
 from __future__ import annotations
 
@@ -32,10 +33,11 @@ def model(params) -> PaperModel:
 
 
 def regular_poses(params: PaminsaParameters, n: int, seed: int = 0) -> np.ndarray:
-    """Uniform poses of the regular region (spec §1), filtered: min X1 ≥ 0.05 m, cond(J_a[:3,:3]) ≤ 1e3.
+    """Uniform poses of the regular region (docs/index.md#regular-test-region), filtered: min X1 ≥ 0.05 m,
+    cond(J_a[:3,:3]) ≤ 1e3.
 
     Also drops the rare draws (~1e-4) where a pantograph cannot assemble (|P8P5| < l_B4 − l_B8,
-    near z = −0.2 close to an axis), although spec §1 calls the whole box reachable.
+    near z = −0.2 close to an axis; see docs/index.md#regular-test-region).
     """
     rng = np.random.default_rng(seed)
     m = 3 * n
@@ -65,7 +67,7 @@ def path(t):
     return c + a * np.sin(w * t + ph), a * w * np.cos(w * t + ph), -a * w**2 * np.sin(w * t + ph)
 
 
-# ----------------------------------------------------------------------------- spec §5
+# ----------------------------------------------------------------------------- docs/reference-poses.md
 def test_reference_kinetic_energy(model):
     assert model.kinetic_energy(H0, RATES) == pytest.approx(0.894368, abs=5e-7)
     assert model.kinetic_energy(S, RATES) == pytest.approx(0.673203, abs=5e-7)
@@ -90,7 +92,8 @@ def test_reference_Mp2(model):
 
 
 def test_reference_leg1_point9(params):
-    # spec §5, leg 1 at S: X1 = 0.355965, P9 = (−0.258342, −0.412241), φ = −1.763315, ψ = 0.223671
+    # docs/reference-poses.md#leg-1-at-s: X1 = 0.355965, P9 = (−0.258342, −0.412241),
+    # φ = −1.763315, ψ = 0.223671
     g = geometry.leg_geometry(params, S[None])
     X1, z5 = g.X1[0, 0], g.z5[0, 0]
     assert pytest.approx(0.355965, abs=5e-7) == X1
@@ -110,7 +113,7 @@ def test_generated_point9_equals_geometry(params):
     np.testing.assert_allclose(h9, g.h9, rtol=0, atol=1e-14)
 
 
-# ----------------------------------------------------------------------------- spec §8: printed
+# ----------------------------------------------------------------------------- docs/typos.md: printed
 def test_printed_kinetic_energy(params):
     printed = PaperModel(params, corrected=False)
     assert not printed.corrected
@@ -184,7 +187,7 @@ def test_coefficients_by_hand(params, model):
     assert all(isinstance(v, float) for v in c.values())
 
 
-# ----------------------------------------------------------------------------- counterweights (spec §6)
+# ----------------------------------------------------------------------------- counterweights (docs/balancing.md)
 def test_counterweight_equals_more_m7(params):
     extra = 0.7
     cw = PaperModel(params.replace(counterweights=(Counterweight("joint7", extra),) * 3)).coefficients

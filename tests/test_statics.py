@@ -14,7 +14,7 @@ from paminsa_pin.paper import PaperModel
 
 
 def test_reference_static_efforts(robot):
-    """Spec §5, unbalanced, to the printed digits (1e-6 relative on the printed values)."""
+    """docs/reference-poses.md, unbalanced, to the printed digits (1e-6 relative on the printed values)."""
     tau = robot.static_torques(np.vstack([H0, S]))
     assert np.abs(tau[0, :3]).max() < 1e-12
     assert tau[0, 3] == pytest.approx(219.970, rel=1e-6, abs=5e-4)

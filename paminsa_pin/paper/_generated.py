@@ -23,7 +23,7 @@ __all__ = ['point9', 'leg_potential', 'leg_potential_gradient', 'leg_kinetic', '
 
 
 def point9(X1, z5, par):
-    """Point 9 (r9, h9) in the leg plane, m, from X1 and z5 (m): spec §3 robust form."""
+    """Point 9 (r9, h9) in the leg plane, m, from X1 and z5 (m): robust form of docs/pantograph.md."""
     k, _, _, _, l_B4, l_B8 = par
     X4 = -X1/(k - 1)
     dr = X1 - X4

@@ -1,11 +1,11 @@
 """The paper's energy coefficients: Appendix 2 (M_p1..M_p3, e_3) and Appendix 3 (M_c1..M_c13).
 
-Both variants: as printed (with the evaluable typos of the specification §8) and corrected.
+Both variants: as printed (with the evaluable typos of docs/typos.md) and corrected.
 Units: M_p1, M_p2, M_p3 in N (they multiply heights, m, to give J), e_3 in J, M_c1..M_c7 in kg
 (they multiply squared or mixed velocities, m²/s²), M_c8..M_c13 in kg·m² (they multiply
 squared angular rates, rad²/s²). Gravity g = ``params.g`` (m/s²).
 
-Counterweights (specification §6) are point masses whose position is a linear combination of P5
+Counterweights (docs/balancing.md#counterweights) are point masses whose position is a linear combination of P5
 and P9 relative to the leg axis, ``P_h − e = a_h (P5_h − e) + b (P9_h − e)``, ``z = a_v z5 + b z9``
 (see :func:`counterweight_factors`); a mass m adds ½ m a_h² to M_c1, ½ m a_v² to M_c2,
 ½ m b² to M_c3, m a_h b to M_c4, m a_v b to M_c5, g m a_v to M_p1 and g m b to M_p2 — exactly
@@ -32,13 +32,13 @@ COEFFICIENT_UNITS = {
 
 @dataclass(frozen=True)
 class Typo:
-    """One typo of the paper (specification §8) and what it changes.
+    """One typo of the paper (docs/typos.md) and what it changes.
 
     ``key``: identifier (pass it in ``typos=`` to keep it as printed); ``where``: place in the
     paper; ``printed`` / ``corrected``: the two readings; ``changes``: the coefficients or terms
     it alters; ``evaluable``: False when the printed text cannot be evaluated (the corrected
     reading is then always used); ``in_printed``: kept by ``corrected=False`` (see
-    :data:`PRINTED`); ``spec``: item of the specification §8.
+    :data:`PRINTED`); ``spec``: its number (#) in the list of docs/typos.md.
     """
 
     key: str
@@ -54,42 +54,42 @@ class Typo:
 TYPOS: tuple[Typo, ...] = (
     Typo("Mp2_repeated_line", "Appendix 2, M_p2",
          "the line '+ (m_B4 + m_B8)/2' is printed twice and counted twice: g·(… + 2·(m_B4 + m_B8)/2)",
-         "counted once: g·(… + (m_B4 + m_B8)/2)", ("M_p2",), True, True, "§8.7"),
+         "counted once: g·(… + (m_B4 + m_B8)/2)", ("M_p2",), True, True, "7a"),
     Typo("Mc4_m7", "Appendix 3, M_c4", "m7 term m7/(k²(k−1)) inside the ½(…)",
-         "2·m7/(k²(k−1)) inside the ½(…)", ("M_c4",), True, True, "§8.5"),
-    Typo("eq14_phi_dot", "eq. (14)", "M_c10·φ̇²", "M_c11·φ̇²", ("T_rot: φ̇² term",), True, True, "§8.6"),
+         "2·m7/(k²(k−1)) inside the ½(…)", ("M_c4",), True, True, "5"),
+    Typo("eq14_phi_dot", "eq. (14)", "M_c10·φ̇²", "M_c11·φ̇²", ("T_rot: φ̇² term",), True, True, "6a"),
     Typo("eq14_signs", "eq. (14)", "− M_c10·sin²ψ_k and − M_c12·sin²φ_k",
-         "+ M_c10·sin²ψ_k and + M_c12·sin²φ_k", ("T_rot: θ̇_k² terms",), True, True, "§8.6"),
+         "+ M_c10·sin²ψ_k and + M_c12·sin²φ_k", ("T_rot: θ̇_k² terms",), True, True, "6b"),
     Typo("eq13_Mc6", "eq. (13)",
          "M_c6·Ż, linear (kg·m/s: not an energy). It drops the inertia 2·M_c6·Z̈ per leg from "
          "M4's force (a linear term with a constant weight adds nothing to eq. (15)); opt-in "
          "only: the specification's verbatim T (0.581375 J) has M_c6·Ż²",
-         "M_c6·Ż²", ("T_trans: M_c6 term",), True, False, "§8.4"),
+         "M_c6·Ż²", ("T_trans: M_c6 term",), True, False, "4"),
     Typo("Mc3_wrapped_line", "Appendix 3, M_c3",
          "alternative layout reading: wrapped second line '+ m_B7/(4k²) + m_B8/4' outside the "
          "½(…); opt-in only: the printed T of the specification reads it inside",
-         "inside the ½(…)", ("M_c3",), True, False, "§8.7"),
+         "inside the ½(…)", ("M_c3",), True, False, "7b"),
     Typo("Mc4_wrapped_line", "Appendix 3, M_c4",
          "alternative layout reading: wrapped second line '+ m_B7(k+1)/(2k²(k−1)) − m_B8/(2(k−1))' "
          "outside the ½(…); opt-in only: the printed T of the specification reads it inside",
-         "inside the ½(…)", ("M_c4",), True, False, "§8.7"),
+         "inside the ½(…)", ("M_c4",), True, False, "7b"),
     Typo("eq17_constants", "eq. (17)", "l_C5k, l_C2 (undefined)", "l_B5, l_B2",
-         ("closure s_4",), False, False, "§8.2"),
+         ("closure s_4",), False, False, "2"),
     Typo("e31_e32", "Appendix 1", "e_31 = 0, e_32 = R_b", "leg 3: e_13 = 0, e_23 = R_b",
-         ("leg-3 axis",), False, False, "§8.3"),
+         ("leg-3 axis",), False, False, "3"),
     Typo("appendix4_names", "Appendix 4", "l_B3 = l_C8, l_R5, I_B2^(B8), inertias in kg/m²",
-         "l_B3 = l_B8, l_B5, I_B2, kg·m²", (), False, False, "§8.1"),
+         "l_B3 = l_B8, l_B5, I_B2, kg·m²", (), False, False, "1"),
     Typo("eq7_index", "eq. (7)", "Q_plj^st = 0",
-         "the legs' share vanishes (the platform's is 0 by eq. (4))", (), False, False, "§8.8"),
+         "the legs' share vanishes (the platform's is 0 by eq. (4))", (), False, False, "8"),
     Typo("balanced_claim", "text", "gravity torques of M1..M3 cancelled",
-         "the Appendix-4 set is unbalanced (M_p2 = 9.100 N)", (), False, False, "§8.9"),
+         "the Appendix-4 set is unbalanced (M_p2 = 9.100 N)", (), False, False, "9"),
 )  # fmt: skip
 TYPO_KEYS = tuple(t.key for t in TYPOS)
 #: typos that can be kept as printed (``typos=`` accepts any subset)
 EVALUABLE = tuple(t.key for t in TYPOS if t.evaluable)
 #: the typos kept by ``corrected=False``. This is the reading that reproduces the
 #: specification's verbatim T at S = (0.05, −0.03, π/3, −0.3) with pose rates
-#: (0.3, −0.2, 0.5, 0.1): 0.581375 J (§8.6). T at S for other readings, J (tests check them):
+#: (0.3, −0.2, 0.5, 0.1): 0.581375 J (docs/typos.md). T at S for other readings, J (tests check them):
 #: PRINTED + eq13_Mc6: 0.596128; + Mc3_wrapped_line: 0.610356; + Mc4_wrapped_line: 0.575488;
 #: + both wrapped lines: 0.604470; + eq13_Mc6 and both wrapped lines: 0.619224 (no reading that
 #: keeps eq13_Mc6 gives 0.581375).
@@ -182,7 +182,7 @@ def counterweight_terms(params: PaminsaParameters, cw: Counterweight) -> dict[st
 
 def balancing_mass(params: PaminsaParameters, location: str, d: float = 0.0,
                    typos: Iterable[str] = ()) -> float:
-    """Counterweight mass (kg) at ``location`` (distance d, m) that makes M_p2 = 0 (spec §6).
+    """Counterweight mass (kg) at ``location`` (distance d, m) that makes M_p2 = 0 (docs/balancing.md).
 
     For "B8" any m with m·d = M_p2·l_B8/g balances; this returns the mass for the given d.
     """

@@ -12,8 +12,8 @@ all parameter sets and both the printed and the corrected variants (coefficient 
 
 The leg, in the generalized coordinates q = (x, y, θ, z, θ_k, Z) of eq. (9):
 
-- P5k from the pose (Appendix 1 with γ_k, spec §1); X1 = |P5k,xy − e_k|; X4 = −X1/(k−1);
-- H = r9(X1, z5), F = h9(X1, z5): point 9 by the robust form of spec §3 (same branch as
+- P5k from the pose (Appendix 1 with γ_k, docs/machine.md); X1 = |P5k,xy − e_k|; X4 = −X1/(k−1);
+- H = r9(X1, z5), F = h9(X1, z5): point 9 by the robust form of docs/pantograph.md (same branch as
   Appendix 1); P9k = (e_1k + H cos β_k, e_2k + H sin β_k, F) with β_k = θ_k + β_off,k;
 - ψ_k = angle of 9→5 and φ_k = angle of 8→9 in the leg plane;
 - T_leg of eqs. (13)-(14) and V_leg of eq. (11), written in w = (x5, y5, z5, x9, y9, z9, Z,
@@ -180,7 +180,7 @@ class Tape:
 
 
 def closures() -> tuple[sp.Expr, sp.Expr]:
-    """Closure equations (16) s_k and (17) s_4 (constants l_B5, l_B2: spec §8.2), m."""
+    """Closure equations (16) s_k and (17) s_4 (constants l_B5, l_B2: docs/typos.md, typo 2), m."""
     x, y, th, z, thk, Z = Q
     e1, e2, boff, gam = LEG
     k, R_pl, l_B5, l_B2 = PAR[:4]
@@ -192,12 +192,12 @@ def closures() -> tuple[sp.Expr, sp.Expr]:
 
 
 def leg_tape() -> tuple[Tape, dict]:
-    """The generic leg as a tape: w(q) of Appendix 1 and spec §1, §3 (point 9 robust form)."""
+    """The generic leg as a tape: w(q) of Appendix 1 and docs/machine.md, docs/pantograph.md (point 9 robust form)."""
     x, y, th, z, thk, Z = Q
     e1, e2, boff, gam = LEG
     k, R_pl, l_B5, _l_B2, l_B4, l_B8 = PAR
     t = Tape(Q, QD, QDD)
-    # Appendix 1 (with γ_k, spec §1): P5k from the pose
+    # Appendix 1 (with γ_k, docs/machine.md): P5k from the pose
     x5 = t.step("x5", x + R_pl * sp.cos(th + gam))
     y5 = t.step("y5", y + R_pl * sp.sin(th + gam))
     z5 = t.step("z5", z + l_B5)
@@ -205,7 +205,7 @@ def leg_tape() -> tuple[Tape, dict]:
     dy = t.step("dy", y5 - e2)
     X1 = t.step("X1", sp.sqrt(dx**2 + dy**2), positive=True)
     X4 = t.step("X4", -X1 / (k - 1))
-    # point 9 in the leg plane: H = r9, F = h9 (spec §3: lower intersection of the circles
+    # point 9 in the leg plane: H = r9, F = h9 (docs/pantograph.md: lower intersection of the circles
     # |P9P8| = l_B8 and |P9P5| = l_B4, P8 = (X4, 0), P5 = (X1, z5))
     dr = t.step("dr", X1 - X4)
     rho = t.step("rho", sp.sqrt(dr**2 + z5**2), positive=True)
@@ -330,7 +330,7 @@ def _build() -> list[str]:
     Tw, Vw = leg_energies()
     funcs = []
 
-    # point 9 alone (spec §3), to compare with geometry.point9
+    # point 9 alone (docs/pantograph.md), to compare with geometry.point9
     t, _ = leg_tape()
     X1, z5 = sp.Symbol("X1", positive=True), sp.Symbol("z5", real=True)  # the tape's names
     point9_steps = ("X4", "dr", "rho", "ur", "uh", "a9", "t9", "r9", "h9")
@@ -338,7 +338,7 @@ def _build() -> list[str]:
     funcs.append(_function(
         "point9", [("X1", (X1,)), ("z5", (z5,)), g_par], lines,
         [sp.Symbol("r9", real=True), sp.Symbol("h9", real=True)],
-        "Point 9 (r9, h9) in the leg plane, m, from X1 and z5 (m): spec §3 robust form.",
+        "Point 9 (r9, h9) in the leg plane, m, from X1 and z5 (m): robust form of docs/pantograph.md.",
     ))  # fmt: skip
 
     # eq. (11): V_leg and its gradient (reverse mode with seeds ∂V/∂w)
@@ -382,7 +382,7 @@ def _build() -> list[str]:
         "gradient A_k of the closure (16) w.r.t. the same q_j (-, -, m, -, m, -): 12 outputs.",
     ))  # fmt: skip
 
-    # closures (16) and (17) (constants l_B5, l_B2: spec §8.2)
+    # closures (16) and (17) (constants l_B5, l_B2: docs/typos.md, typo 2)
     funcs.append(_function(
         "leg_closure", [g_q, g_leg, g_par], [], [s_k, *(sp.diff(s_k, qj) for qj in Q)],
         "Closure s_k of eq. (16) (m) and its gradient A_k w.r.t. (x, y, th, z, thk, Z): -, -, m, -, m, -.",

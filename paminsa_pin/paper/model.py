@@ -6,7 +6,7 @@ multipliers (15), solved as the paper does: λ from the four pose equations (Q_x
 Q_z = 0), then the efforts from eqs. (18)-(21). The symbolic work is done once by
 :mod:`paminsa_pin.paper.generate`; this module evaluates the generated numpy code.
 
-Units: m, rad, kg, N, N·m, s, J. Efforts follow the specification §1: the actuator torques/force
+Units: m, rad, kg, N, N·m, s, J. Efforts follow docs/machine.md: the actuator torques/force
 producing the motion, M q̈ + h = τ (generalized forces along +q_a).
 """
 
@@ -51,9 +51,9 @@ class PaperModel:
     Parameters
     ----------
     params : PaminsaParameters
-        Machine parameters (m, kg, kg·m², m/s²), counterweights included (specification §6).
+        Machine parameters (m, kg, kg·m², m/s²), counterweights included (docs/balancing.md).
     corrected : bool
-        True (default): every correction of the specification §8. False: the paper as printed,
+        True (default): every correction of docs/typos.md. False: the paper as printed,
         ``coefficients.PRINTED`` (M_p2's repeated line counted twice, M_c4's m7 term, eq. (14)
         with M_c10·φ̇² and two minus signs): the reading that reproduces the specification's
         verbatim T = 0.581375 J at S. The closure constants of eq. (17) (l_C5k, l_C2) and the
