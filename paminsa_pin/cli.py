@@ -360,7 +360,7 @@ def _protect_negative(argv: list[str]) -> list[str]:
     return [" " + a if re.match(r"^-(\d|\.\d)", a) else a for a in argv]
 
 
-def _release(interrupt: KeyboardInterrupt) -> None:
+def _release(interrupt: BaseException) -> None:
     """Let the interrupted work go: clear its frames and collect what they held. An object the
     interrupt left half-built may fail to finalise (a progress bar interrupted in its constructor
     has no position to clear); after Ctrl-C that is no news, so it is not printed."""
@@ -372,41 +372,88 @@ def _release(interrupt: KeyboardInterrupt) -> None:
         sys.unraisablehook = hook
 
 
+def _from_interrupt(exc: BaseException | None) -> bool:
+    """Whether ``exc`` is Ctrl-C's KeyboardInterrupt or was raised because of it (numba's
+    dispatcher, interrupted while it unpickles, raises a SystemError caused by the interrupt)."""
+    seen: set[int] = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return False
+
+
+@contextlib.contextmanager
+def _interrupts_not_lost():
+    """Ctrl-C reaches the command even if it lands in a weakref callback or a finaliser.
+
+    Python cannot raise an exception out of those: it reports it as "unraisable" and goes on, so
+    the KeyboardInterrupt was printed as "Exception ignored" and the work went on to its end. Here
+    such an interrupt is delivered again (``signal.raise_signal``), and is raised in the work's own
+    code at its next step (10 ms later: raised at once, it would land in the hook itself)."""
+    import signal
+    import threading
+
+    previous = sys.unraisablehook
+
+    def hook(unraisable) -> None:
+        if unraisable.exc_type is not None and issubclass(unraisable.exc_type, KeyboardInterrupt):
+            threading.Timer(0.01, signal.raise_signal, (signal.SIGINT,)).start()
+        else:
+            previous(unraisable)
+
+    sys.unraisablehook = hook
+    try:
+        yield
+    finally:
+        sys.unraisablehook = previous
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run ``paminsa`` with ``argv`` (default ``sys.argv[1:]``); return the exit status."""
     argv = _protect_negative(sys.argv[1:] if argv is None else list(argv))
     try:
-        parser = build_parser()
-        try:
-            args = parser.parse_args(argv)
-        except SystemExit as exc:  # --help, --version
-            return exc.code if isinstance(exc.code, int) else 0
-        if args.command is None:
-            parser.print_help(sys.stderr)
-            return 2
-        args.func(args)  # values keep _protect_negative's leading space: the parsers strip it
-    except KeyboardInterrupt as exc:
+        with _interrupts_not_lost():
+            parser = build_parser()
+            try:
+                args = parser.parse_args(argv)
+            except SystemExit as exc:  # --help, --version
+                return exc.code if isinstance(exc.code, int) else 0
+            if args.command is None:
+                parser.print_help(sys.stderr)
+                return 2
+            args.func(args)  # values keep _protect_negative's leading space: the parsers strip it
+    except BaseException as exc:  # each class is either reported by _exit_status or raised again
+        return _exit_status(exc)
+    return 0
+
+
+def _exit_status(exc: BaseException) -> int:
+    """The exit status of a command that raised ``exc``, with its one line on stderr; ``exc`` is
+    raised again if it is not one of the errors a command reports."""
+    if _from_interrupt(exc):
         _release(exc)  # the work lets go first (a progress bar ends its line)
         print("paminsa: interrupted", file=sys.stderr)
         return INTERRUPTED
-    except UsageError as exc:
+    if isinstance(exc, UsageError):
         print(f"paminsa: usage error: {exc}", file=sys.stderr)
         return 2
-    except WorkingModeError as exc:  # the API's keyword is an option here
+    if isinstance(exc, WorkingModeError):  # the API's keyword is an option here
         message = str(exc).replace("working_mode='any'", "--working-mode any")
         print(f"paminsa: error: {message}", file=sys.stderr)
         return 1
-    except PaminsaError as exc:
+    if isinstance(exc, PaminsaError):
         print(f"paminsa: error: {exc}", file=sys.stderr)
         return 1
-    except ValueError as exc:  # NaN or malformed values reaching the API (a malformed waypoints file)
+    if isinstance(exc, ValueError):  # NaN or malformed values reaching the API (a malformed waypoints file)
         print(f"paminsa: usage error: {exc}", file=sys.stderr)
         return 2
-    except OSError as exc:  # a write that fails mid-way, a meshcat server that does not answer
+    if isinstance(exc, OSError):  # a write that fails mid-way, a meshcat server that does not answer
         where = f"cannot access {exc.filename}: {exc.strerror}" if exc.filename else str(exc)
         print(f"paminsa: usage error: {where}", file=sys.stderr)
         return 2
-    return 0
+    raise exc
 
 
 if __name__ == "__main__":

@@ -396,6 +396,53 @@ def test_interrupt_mid_construction_prints_one_line(capsys, monkeypatch, tmp_pat
     assert printed == [] and sys.unraisablehook is recorder  # nothing printed, the hook restored
 
 
+def test_interrupt_inside_compiled_code_is_an_interrupt(capsys, tmp_path, monkeypatch):
+    """numba's dispatcher, interrupted while it unpickles, raises a SystemError caused by the
+    KeyboardInterrupt: still Ctrl-C, exit 130 and one line."""
+    def interrupted():
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt as exc:
+            raise SystemError("<function _numba_unpickle> returned a result with an exception set") from exc
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(cli.PaminsaParameters, "paper", staticmethod(interrupted))
+    assert call(capsys, "balance") == (130, "", "paminsa: interrupted\n")
+    monkeypatch.setattr(cli.PaminsaParameters, "paper", staticmethod(lambda: 1 / 0))
+    with pytest.raises(ZeroDivisionError):  # any other error is not taken for one
+        main(["balance"])
+
+
+SWALLOWED = """
+import sys, time
+from paminsa_pin import cli
+
+class Finaliser:
+    def __del__(self):
+        raise KeyboardInterrupt  # Ctrl-C landing in a finaliser: Python only reports it
+
+def paper():
+    Finaliser()
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < 20:  # the work goes on, unless the interrupt is delivered again
+        pass
+    print("not interrupted", file=sys.stderr)
+    sys.exit(3)
+
+cli.PaminsaParameters.paper = staticmethod(paper)
+sys.exit(cli.main(["balance"]))
+"""
+
+
+def test_interrupt_swallowed_by_a_finaliser_still_stops_the_command(tmp_path):
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    t0 = time.monotonic()
+    p = subprocess.run([sys.executable, "-c", SWALLOWED], capture_output=True, text=True, env=env, cwd=tmp_path,
+                       timeout=120)
+    assert (p.returncode, p.stdout, p.stderr) == (130, "", "paminsa: interrupted\n")
+    assert time.monotonic() - t0 < 20
+
+
 @pytest.mark.parametrize("progress", [False, True], ids=["json", "progress-bar"])
 def test_ctrl_c_during_report(tmp_path, progress):
     """SIGINT while the report works: exit 130, one line (after the progress bar's own line, which

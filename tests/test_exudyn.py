@@ -179,6 +179,20 @@ def test_replay_rebuilt_tree_is_on_the_loop_everywhere(replay):
 
 
 @requires_exudyn
+def test_a_failed_solve_raises_and_prints_nothing(machines, trajectories, capfd):
+    """Efforts 10⁴ times too large: EXUDYN's Newton fails; the run raises ConvergenceError and
+    EXUDYN's own console banner ("DYNAMIC SOLVER FAILED") stays off stdout."""
+    robot, traj = machines["paper"], trajectories[("paper", "paper_like")]
+    q0, v0, _ = robot.state(traj.pose[0], traj.pose_dot[0])
+    ts = np.arange(0.0, 0.1, 0.002)
+    tau = 1e4 * robot.inverse_dynamics(*traj.at(ts))
+    capfd.readouterr()
+    with pytest.raises(pp.exceptions.ConvergenceError, match="EXUDYN's generalized-α failed"):
+        ee.replay(robot, tau, (q0, v0), 0.05, 1e-3, effort_times=ts)
+    assert capfd.readouterr().out == ""
+
+
+@requires_exudyn
 def test_replay_takes_sampled_efforts(machines, trajectories):
     robot, traj = machines["paper"], trajectories[("paper", "paper_like")]
     q0, v0, _ = robot.state(traj.pose[0], traj.pose_dot[0])
