@@ -442,14 +442,14 @@ def _solve(exu, machine: ExudynMachine, settings: SolverSettings, duration: floa
     """Run EXUDYN's fixed-step generalized-α; return the wall time, s."""
     ss = _simulation_settings(exu, settings, duration)
     t0 = time.perf_counter()
-    exu.SetWriteToConsole(False)  # its own failure banner on stdout: the exception below says it
+    printing, exu.config.printToConsole = exu.config.printToConsole, False  # its failure banner: said below
     try:
         ok = machine.mbs.SolveDynamic(ss)
     except RuntimeError as exc:
         raise ConvergenceError(f"EXUDYN's generalized-α failed ({settings.closures} closures, dt = "
                                f"{settings.dt:g} s): {exc}") from exc
     finally:
-        exu.SetWriteToConsole(True)  # EXUDYN's default
+        exu.config.printToConsole = printing
     if ok is False:
         raise ConvergenceError(f"EXUDYN's generalized-α did not converge ({settings.closures} closures, "
                                f"dt = {settings.dt:g} s)")
