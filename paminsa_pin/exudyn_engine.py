@@ -31,6 +31,7 @@ functions only: ``import paminsa_pin`` never needs it.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import time
 from dataclasses import asdict, dataclass
@@ -438,13 +439,45 @@ def _sensor(exu, mbs, **kwargs):
                          exu.itemInterface.SensorNode(storeInternal=True, writeToFile=False, **kwargs))
 
 
+@contextlib.contextmanager
+def _stopped_by_ctrl_c(mbs):
+    """Ctrl-C during a solve stops it at its next step and raises KeyboardInterrupt afterwards.
+
+    Python raises the interrupt in whatever Python code runs next, here one of the load user
+    functions EXUDYN calls from C++; EXUDYN takes that for a failed user function, so the
+    interrupt became a ConvergenceError or was lost. In the main thread, while the handler is
+    Python's own, SIGINT instead sets EXUDYN's stop flag (its solver checks it every step)."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread() \
+            or signal.getsignal(signal.SIGINT) is not signal.default_int_handler:
+        yield
+        return
+    interrupted = []
+
+    def stop(signum, frame) -> None:
+        interrupted.append(signum)
+        mbs.SetRenderEngineStopFlag(True)
+
+    signal.signal(signal.SIGINT, stop)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        mbs.SetRenderEngineStopFlag(False)
+    if interrupted:
+        raise KeyboardInterrupt
+
+
 def _solve(exu, machine: ExudynMachine, settings: SolverSettings, duration: float) -> float:
     """Run EXUDYN's fixed-step generalized-α; return the wall time, s."""
     ss = _simulation_settings(exu, settings, duration)
     t0 = time.perf_counter()
     printing, exu.config.printToConsole = exu.config.printToConsole, False  # its failure banner: said below
     try:
-        ok = machine.mbs.SolveDynamic(ss)
+        with _stopped_by_ctrl_c(machine.mbs):
+            ok = machine.mbs.SolveDynamic(ss)
     except RuntimeError as exc:
         raise ConvergenceError(f"EXUDYN's generalized-α failed ({settings.closures} closures, dt = "
                                f"{settings.dt:g} s): {exc}") from exc

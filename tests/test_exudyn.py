@@ -8,7 +8,10 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import os
+import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -190,6 +193,39 @@ def test_a_failed_solve_raises_and_prints_nothing(machines, trajectories, capfd)
     with pytest.raises(pp.exceptions.ConvergenceError, match="EXUDYN's generalized-α failed"):
         ee.replay(robot, tau, (q0, v0), 0.05, 1e-3, effort_times=ts)
     assert capfd.readouterr().out == ""
+
+
+CTRL_C_DURING_SOLVE = """
+import os, signal, threading, time
+import numpy as np, paminsa_pin as pp
+from paminsa_pin import exudyn_engine as ee
+
+solve = ee._solve
+def interrupted_solve(*args):  # Ctrl-C 0.5 s into the solve (of about 8 s uninterrupted)
+    threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT)).start()
+    return solve(*args)
+ee._solve = interrupted_solve
+robot = pp.Paminsa()
+traj = pp.trajectory.paper_like(robot.params)
+q0, v0, _ = robot.state(traj.pose[0], traj.pose_dot[0])
+ts = np.arange(0.0, 2.0, 0.002)
+try:
+    ee.replay(robot, robot.inverse_dynamics(*traj.at(ts)), (q0, v0), 2.0, 5e-4, effort_times=ts)
+    print("not interrupted")
+except KeyboardInterrupt:
+    print("interrupted", signal.getsignal(signal.SIGINT) is signal.default_int_handler)
+"""
+
+
+@requires_exudyn
+def test_ctrl_c_during_a_solve_is_a_keyboard_interrupt(tmp_path):
+    """Python would raise it in a load user function, which EXUDYN takes for a failed one (the
+    interrupt became a ConvergenceError or was lost); it stops the solve instead, and the handler
+    is Python's own again afterwards."""
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])}
+    p = subprocess.run([sys.executable, "-c", CTRL_C_DURING_SOLVE], capture_output=True, text=True, env=env,
+                       cwd=tmp_path, timeout=300)
+    assert (p.returncode, p.stdout) == (0, "interrupted True\n"), p.stderr
 
 
 @requires_exudyn
