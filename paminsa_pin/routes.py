@@ -155,7 +155,7 @@ def _fresh(nv: int) -> tuple[np.ndarray, LoopState]:
 def _layout(nv: int) -> tuple[int, slice, slice, slice, slice]:
     """A one-sample kernel buffer's size and where q, v, a, E lie in it."""
     where = _kernel.work_slices(nv)
-    return (_kernel.work_size(nv), *(where[k][0] for k in ("q", "v", "a", "E")))
+    return _kernel.work_size(nv), where["q"][0], where["v"][0], where["a"][0], where["E"][0]
 
 
 _THREAD = threading.local()  # per thread: {nv: _fresh(nv)}, the scratch buffers of ClosedFormRoute.sample
