@@ -1,7 +1,7 @@
-"""Run the paminsa_pin benchmarks: ``python benchmarks/run.py [--quick] [--out results.json] [--readme]``.
+"""Run the paminsa_pin benchmarks: ``python benchmarks/run.py [--quick] [--out results.json] [--page]``.
 
 Writes the JSON results and a Markdown table next to it (same name, ``.md``) and prints the table;
-``--readme`` also writes the table into the README's speed section (between its markers).
+``--page`` also writes the table into the benchmarks page ``docs/benchmarks.md`` (between its markers).
 """
 
 from __future__ import annotations
@@ -15,25 +15,25 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import harness
 
-README = Path(__file__).resolve().parent.parent / "README.md"
+PAGE = Path(__file__).resolve().parent.parent / "docs" / "benchmarks.md"
 BEGIN, END = "<!-- benchmarks/results.md begins -->", "<!-- benchmarks/results.md ends -->"
 
 
-def readme_block(text: str) -> str:
-    """The README's copy of the results table (between the markers)."""
+def page_block(text: str) -> str:
+    """The benchmarks page's copy of the results table (between the markers)."""
     if BEGIN not in text or END not in text:
-        raise ValueError(f"the README has no {BEGIN} ... {END} block")
+        raise ValueError(f"the page has no {BEGIN} ... {END} block")
     return text[text.index(BEGIN) + len(BEGIN):text.index(END)].strip("\n")
 
 
 def table_body(md: str) -> str:
-    """results.md without its title line: what the README carries."""
+    """results.md without its title line: what the benchmarks page carries."""
     return md.split("\n", 1)[1].strip("\n")
 
 
-def update_readme(md: str, path: Path = README) -> None:
+def update_page(md: str, path: Path = PAGE) -> None:
     text = path.read_text()
-    readme_block(text)  # raises without the markers
+    page_block(text)  # raises without the markers
     head, tail = text.split(BEGIN)[0], text.split(END)[1]
     path.write_text(f"{head}{BEGIN}\n{table_body(md)}\n{END}{tail}")
 
@@ -43,7 +43,7 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--quick", action="store_true", help="few repetitions, small N, no memory item")
     ap.add_argument("--out", default=str(Path(__file__).resolve().parent / "results.json"))
     ap.add_argument("--skip", nargs="*", default=(), choices=[k for k, _ in harness.ITEMS])
-    ap.add_argument("--readme", action="store_true", help="also write the table into README.md")
+    ap.add_argument("--page", action="store_true", help="also write the table into docs/benchmarks.md")
     args = ap.parse_args(argv)
     res = harness.run(quick=args.quick, skip=set(args.skip), log=lambda s: print(s, file=sys.stderr))
     out = Path(args.out)
@@ -51,8 +51,8 @@ def main(argv: list[str] | None = None) -> dict:
     out.write_text(json.dumps(res, indent=2, allow_nan=True) + "\n")
     md = harness.markdown(res)
     out.with_suffix(".md").write_text(md)
-    if args.readme:
-        update_readme(md)
+    if args.page:
+        update_page(md)
     print(md)
     return res
 

@@ -53,26 +53,26 @@ def test_markdown_table(results):
     assert md.strip() == stdout.strip()
 
 
-def test_readme_carries_the_committed_results():
-    """The README's speed table is the committed ``benchmarks/results.md`` (``run.py --readme``)."""
+def test_page_carries_the_committed_results():
+    """The benchmarks page's table is the committed ``benchmarks/results.md`` (``run.py --page``)."""
     sys.path.insert(0, str(RUN.parent))
     import run
 
     committed = (RUN.parent / "results.md").read_text()
-    assert run.readme_block(run.README.read_text()) == run.table_body(committed)
+    assert run.page_block(run.PAGE.read_text()) == run.table_body(committed)
     res = json.loads((RUN.parent / "results.json").read_text())
     assert res["quick"] is False  # the published numbers come from a full run
 
 
-def test_update_readme_replaces_only_the_block(tmp_path):
+def test_update_page_replaces_only_the_block(tmp_path):
     sys.path.insert(0, str(RUN.parent))
     import run
 
-    page = tmp_path / "README.md"
+    page = tmp_path / "benchmarks.md"
     page.write_text(f"# title\n\nbefore\n{run.BEGIN}\nold table\n{run.END}\nafter\n")
-    run.update_readme("# paminsa_pin benchmarks\n\nmachine line\n\n| item |\n", page)
+    run.update_page("# paminsa_pin benchmarks\n\nmachine line\n\n| item |\n", page)
     assert page.read_text() == f"# title\n\nbefore\n{run.BEGIN}\nmachine line\n\n| item |\n{run.END}\nafter\n"
     page.write_text("no markers\n")
     with pytest.raises(ValueError, match=r"no <!-- benchmarks/results\.md begins -->"):
-        run.update_readme("# t\nx\n", page)
+        run.update_page("# t\nx\n", page)
     assert page.read_text() == "no markers\n"
