@@ -239,6 +239,16 @@ class MujocoSteps:
     def per_step(self, repeat: int) -> float:
         return median_time(self.steps, repeat=repeat) / 100
 
+    def steps_for(self, n: int):
+        """A function that takes n steps (in runs of 100 from the keyframe, n a multiple of 100)."""
+        runs = max(1, round(n / 100))
+
+        def run() -> None:
+            for _ in range(runs):
+                self.steps()
+
+        return run
+
     def per_inverse(self, repeat: int) -> float:
         self.reset()
         m, d, inverse = self.model, self.data, self.mujoco.mj_inverse
@@ -264,19 +274,41 @@ def bench_simulation(c: Context) -> list[dict]:
 
     t_exact = per_step()
     t_sampled = median_time(lambda: simulate(r, samples, (q, v), duration, dt, effort_times=ts), repeat=rep) / steps
+    t_track = median_time(lambda: simulate(r, samples, (q, v), duration, dt, effort_times=ts, reference=tr),
+                          repeat=rep) / steps
     t_kkt = per_step(integrator="kkt") if not c.quick else None
     out = [item("simulate with 50 Hz sampled efforts / with exact stage efforts", t_sampled * 1e6, "us per step",
                 t_sampled / t_exact, "simulate with exact efforts (per RK4 step)", "<= 1.5", simulated_s=duration),
+           item("simulate, tracking mode with 50 Hz efforts / exact stage efforts", t_track * 1e6, "us per step",
+                t_track / t_exact, "simulate with exact efforts, open loop (per RK4 step)", "<= 1.5",
+                simulated_s=duration, gains=[1.0e4, 200.0]),
            item("RK4 step at 1 ms, pose integrator", t_exact * 1e6, "us", t_exact / c.rnea,
                 "bare pin.rnea", None, simulated_s=duration, integrator="pose")]
     try:
         mj = MujocoSteps(r)
     except ImportError as exc:  # the MuJoCo extra is optional
         return [*out, {"name": "RK4 step at 1 ms / MuJoCo mj_step", "skipped": str(exc)}]
-    t_mj = mj.per_step(rep)
-    out.append(item("RK4 step at 1 ms / MuJoCo mj_step on to_mjcf(timestep=1e-3)", t_exact * 1e6, "us",
-                    t_exact / t_mj, "MuJoCo mj_step (RK4, 1 ms)", "<= 1", mj_step_us=t_mj * 1e6,
-                    stretch="<= 0.5", integrator="pose"))
+    # alternating repetitions: each pair times our run and as many mj_step, one right after the other
+    pairs = 9 if c.quick else 21
+    ours, theirs = [], []
+    run_mj = mj.steps_for(steps)
+    simulate(r, exact, (q, v), duration, dt)
+    run_mj()
+    for _ in range(pairs):
+        t0 = time.perf_counter()
+        simulate(r, exact, (q, v), duration, dt)
+        t1 = time.perf_counter()
+        run_mj()
+        t2 = time.perf_counter()
+        ours.append((t1 - t0) / steps)
+        theirs.append((t2 - t1) / steps)
+    ratios = [a / b for a, b in zip(ours, theirs)]
+    t_pose, t_mj = statistics.median(ours), statistics.median(theirs)
+    out.append(item("RK4 step at 1 ms / MuJoCo mj_step on to_mjcf(timestep=1e-3)", t_pose * 1e6, "us",
+                    statistics.median(ratios), "MuJoCo mj_step (RK4, 1 ms)", "<= 0.8", mj_step_us=t_mj * 1e6,
+                    stretch="<= 0.5", integrator="pose", repetitions=pairs, steps_per_repetition=steps,
+                    ratio_min=min(ratios), ratio_max=max(ratios),
+                    note="median of the per-repetition ratios, our run and mj_step alternating"))
     if t_kkt is not None:
         out.append(item("RK4 step at 1 ms, KKT integrator / MuJoCo mj_step", t_kkt * 1e6, "us", t_kkt / t_mj,
                         "MuJoCo mj_step (RK4, 1 ms)", None, integrator="kkt"))

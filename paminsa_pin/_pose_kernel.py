@@ -187,22 +187,24 @@ def rk4_update(y, k, stage, dt, rk):
         rk[0, :] = y
 
 
-def pack_model(par, qmap, mpairs) -> np.ndarray:
+def pack_model(par, qmap, mpairs, actuated) -> np.ndarray:
     """The constant inputs of :func:`pose_stage` in one array (one argument, a cheaper call):
-    (nv, npairs), the parameter vector, the tree map (nv, 7) and the mass pattern (npairs, 2)."""
-    return np.concatenate([[qmap.shape[0], mpairs.shape[0]], par, qmap.ravel(), mpairs.ravel()]).astype(float)
+    (nv, npairs), the tree velocity indices of the 4 actuated joints, the parameter vector, the
+    tree map (nv, 7) and the mass pattern (npairs, 2)."""
+    return np.concatenate([[qmap.shape[0], mpairs.shape[0]], actuated, par, qmap.ravel(),
+                           mpairs.ravel()]).astype(float)
 
 
 @_jit
 def _unpack(model):
     nv, npairs = int(model[0]), int(model[1])
-    o = 2 + NPAR
+    o = 6 + NPAR
     qmap = model[o:o + nv * (_MAP_ACTUATOR + 1)].reshape((nv, _MAP_ACTUATOR + 1))
     o += nv * (_MAP_ACTUATOR + 1)
-    return model[2:2 + NPAR], qmap, model[o:o + 2 * npairs].reshape((npairs, 2))
+    return model[6:6 + NPAR], qmap, model[o:o + 2 * npairs].reshape((npairs, 2)), model[2:6]
 
 
-_STATE = 9 + 4 * 9 + 5 + 4  # y, RK4's rows (4, 9), the record (τ, T), the command: pose_stage's tail of work
+_STATE = 9 + 4 * 9 + 5 + 4 + 2  # y, RK4's rows (4, 9), the record (τ, T), the command, the gains: pose_stage's tail
 
 
 def stage_size(nv: int) -> int:
@@ -213,32 +215,44 @@ def stage_size(nv: int) -> int:
 def stage_views(work: np.ndarray, nv: int) -> dict[str, np.ndarray]:
     """The tail of a :func:`pose_stage` buffer: y (9,) = (p, ṗ, work of the actuators), rk
     (4, 9) (:func:`rk4_update`'s rows, the stage's derivative, zeros), rec (5,) = (τ, T) of the
-    last record, cmd (4,) the acceleration command on q_a."""
+    last record, cmd (4,) the acceleration command on q_a, gains (2,) (k_p s⁻², k_d s⁻¹) of the
+    tracking loop."""
     o = work_size(nv)
     return {"y": work[o:o + 9], "rk": work[o + 9:o + 45].reshape(4, 9), "rec": work[o + 45:o + 50],
-            "cmd": work[o + 50:o + 54]}
+            "cmd": work[o + 50:o + 54], "gains": work[o + 54:o + 56]}
 
 
 @_jit
-def pose_stage(model, M, h, efforts, i, stage, dt, work):
+def pose_stage(model, M, h, drive, i, stage, dt, work):
     """One RK4 stage of the equations of motion in the pose, state y = (p, ṗ, work) (9,).
 
     ``model`` from :func:`pack_model`; ``work`` (:func:`stage_size`) holds the tree state of the
     stage's input rk[0] (:func:`sample_state`) and the tail of :func:`stage_views`; ``M`` and
-    ``h`` are Pinocchio's mass matrix and rnea(q, v, K̇ ṗ) there, ``efforts[i]`` (4,) the stage's
-    efforts τ_ff, cmd the command of :func:`_pose_dynamics`. Stage 0 writes the applied τ and T
+    ``h`` are Pinocchio's mass matrix and rnea(q, v, K̇ ṗ) there. ``drive[i]`` is the stage's
+    row of the drive table: (4,) the efforts τ_ff (cmd the command of :func:`_pose_dynamics`,
+    as given), or (12,) τ_ff then the tracking reference (q_a,ref, q̇_a,ref): the command is then
+    cmd = k_p (q_a,ref − q_a) + k_d (q̇_a,ref − q̇_a) with the gains of the buffer and q_a, q̇_a
+    the stage's tree state at the actuated joints. Stage 0 (and 4) writes the applied τ and T
     into rec; stages 0–3 then advance :func:`rk4_update` and leave the next stage's tree state in
     ``work`` (stage 4: the derivative only, for the record of the last state). Returns the status
     bits of the next stage's state."""
-    par, qmap, mpairs = _unpack(model)
+    par, qmap, mpairs, act = _unpack(model)
     nv = qmap.shape[0]
     o = work_size(nv)
     y, rk = work[o:o + 9], work[o + 9:o + 45].reshape((4, 9))
     rec, cmd = work[o + 45:o + 50], work[o + 50:o + 54]
+    offsets = _offsets(nv)
+    row = drive[i]
+    if row.shape[0] == 12:  # the tracking loop's command, e = q_a,ref − q_a
+        kp, kd = work[o + 54], work[o + 55]
+        oq, ov = offsets[0], offsets[1]
+        for j in range(4):
+            a = int(act[j])
+            cmd[j] = kp * (row[4 + j] - work[oq + a]) + kd * (row[8 + j] - work[ov + a])
     k = rk[2]
-    T = _pose_dynamics(qmap, mpairs, work, M, h, efforts[i], cmd, rk[0], k)
+    T = _pose_dynamics(qmap, mpairs, work, M, h, row[:4], cmd, rk[0], k)
     if stage == 0 or stage == 4:
-        otau = _offsets(nv)[3]
+        otau = offsets[3]
         rec[:4] = work[otau:otau + 4]
         rec[4] = T
     if stage == 4:

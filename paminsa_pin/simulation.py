@@ -15,7 +15,8 @@ Two integrators of the same equations of motion:
   back: J a = −γ − 2ζω J v − ω² r. Kept as the cross-check of the first.
 
 Efforts that do not depend on the state (samples, :func:`trajectory_efforts`) are evaluated once,
-vectorized, at every stage time of the run before it starts.
+vectorized, at every stage time of the run before it starts; so is the tracking mode's reference
+(its q_a and q̇_a, :func:`reference_table`).
 """
 
 from __future__ import annotations
@@ -85,17 +86,17 @@ class _PoseDynamics:
     (:func:`paminsa_pin._pose_kernel.stage_size`): ``q``, ``v``, ``a0`` (nv,) the tree state of the
     stage being evaluated (a₀ = K̇ ṗ, the tree acceleration at p̈ = 0), ``y`` the state
     (p, ṗ, work of the actuators), ``rk`` the RK4 rows, ``rec`` the applied τ and T, ``cmd`` the
-    acceleration command on q_a."""
+    acceleration command on q_a, ``gains`` those of the tracking loop."""
 
     def __init__(self, robot: PaminsaModel, ws: Workspace):
         self.robot, self.ws = robot, ws
         self.par = kernel_parameters(robot.params)
         self.qmap, mpairs = robot.tree_map, robot.mass_pattern
-        self.model = _pose_kernel.pack_model(self.par, self.qmap, mpairs)
+        self.model = _pose_kernel.pack_model(self.par, self.qmap, mpairs, robot.actuated_v)
         self.work = np.zeros(_pose_kernel.stage_size(robot.nv))
         views = _kernel.work_views(self.work, robot.nv) | _pose_kernel.stage_views(self.work, robot.nv)
         self.legs, self.grad, self.q, self.v, self.a0 = (views[k] for k in ("legs", "grad", "q", "v", "a"))
-        self.y, self.rk, self.rec, self.cmd = (views[k] for k in ("y", "rk", "rec", "cmd"))
+        self.y, self.rk, self.rec, self.cmd, self.gains = (views[k] for k in ("y", "rk", "rec", "cmd", "gains"))
 
     def check(self, status: int, t: float) -> None:
         """Raise if the kernel flagged the stage state at time t (s)."""
@@ -255,6 +256,25 @@ def _stage_table(efforts, grid: np.ndarray) -> np.ndarray:
     return table
 
 
+def reference_table(robot: PaminsaModel, reference, grid: np.ndarray) -> np.ndarray:
+    """The tracking mode's reference at every stage time of ``grid`` (:func:`stage_times`):
+    (q_a, q̇_a) (rad, m; rad/s, m/s) of ``reference.at`` (a :class:`~paminsa_pin.trajectory.Trajectory`)
+    through the closed forms, one vectorized call, (steps + 1, 3, 8) (the last step only has its
+    first stage). Row by row the numbers the per-stage evaluation gives, bit for bit (the closed
+    forms are one compiled loop over the samples, the trajectory elementwise arithmetic)."""
+    times = _all_stage_times(grid)
+    p, pd, pdd = (np.asarray(x, dtype=float).reshape(len(times), 4) for x in reference.at(times))
+    qa, qad, _ = actuation_rates(robot.params, p, pd, pdd)
+    values = np.concatenate([qa, qad], axis=1)
+    if not np.all(np.isfinite(values)):
+        bad = int(np.flatnonzero(~np.isfinite(values).all(axis=1))[0])
+        raise ValueError(f"the reference's actuated coordinates are not finite at t = {times[bad]:.6g} s")
+    table = np.empty((*grid.shape, 8))
+    table[:-1] = values[:-1].reshape(-1, 3, 8)
+    table[-1] = values[-1]
+    return table
+
+
 def _check_efforts(tau, t: float) -> np.ndarray:
     tau = np.asarray(tau, dtype=float)
     if tau.shape != (4,) or not math.isfinite(tau.sum()):  # a NaN or inf makes the sum non-finite
@@ -328,24 +348,24 @@ def simulate(
         raise ValueError(f"initial_state must be (q, v) of shapes ({robot.nq},), ({robot.nv},)")
     if not (np.all(np.isfinite(q0)) and np.all(np.isfinite(v0))):
         raise ValueError("initial_state must be finite")
-    ws = robot.workspace()
+    ws = robot.default_workspace()  # the thread's buffers: user efforts run before a stage's uses, never amid them
     res0 = np.max(np.abs(closures.residual(robot, q0, ws)))
     if res0 > 1e-9:
         raise ValueError(f"initial_state violates the closures by {res0:.3g} m (> 1e-9 m)")
     grid = stage_times(duration, dt)
     table = _stage_table(efforts, grid) if hasattr(efforts, "at") else None
+    ref = None if reference is None else reference_table(robot, reference, grid).reshape(-1, 8)
     run = _pose_run if integrator == "pose" else _kkt_run
-    return run(robot, ws, efforts, table, (q0, v0), grid, dt, reference, gains, baumgarte)
+    return run(robot, ws, efforts, table, (q0, v0), grid, dt, ref, gains, baumgarte)
 
 
-def _pd_command(robot: PaminsaModel, reference, gains, t: float, q_a, q_a_dot) -> np.ndarray:
-    """k_p e + k_d ė of the tracking loop (rad/s², m/s²), e = q_a,ref(t) − q_a."""
-    p, pd, pdd = (x[None] for x in reference.at(t))
-    qa_ref, qad_ref, _ = actuation_rates(robot.params, p, pd, pdd)
-    return gains[0] * (qa_ref[0] - q_a) + gains[1] * (qad_ref[0] - q_a_dot)
+def _pd_command(ref: np.ndarray, gains, q_a, q_a_dot) -> np.ndarray:
+    """k_p e + k_d ė of the tracking loop (rad/s², m/s²), e = q_a,ref − q_a, from the stage's row
+    (q_a,ref, q̇_a,ref) (8,) of :func:`reference_table`."""
+    return gains[0] * (ref[:4] - q_a) + gains[1] * (ref[4:] - q_a_dot)
 
 
-def _pose_run(robot, ws, efforts, table, initial_state, grid, dt, reference, gains, _) -> SimulationResult:
+def _pose_run(robot, ws, efforts, table, initial_state, grid, dt, ref, gains, _) -> SimulationResult:
     q0, v0 = initial_state
     dyn = _PoseDynamics(robot, ws)
     act = robot.actuated_v
@@ -362,34 +382,40 @@ def _pose_run(robot, ws, efforts, table, initial_state, grid, dt, reference, gai
     if off > 1e-9 * max(1.0, np.abs(v0).max()):
         raise ValueError(f"initial_state's velocity violates the closures by {off:.3g} rad/s or m/s "
                          "(v ≠ K ṗ): use integrator='kkt'")
+    if ref is not None:
+        dyn.gains[:] = gains
     M = grid.shape[0]
     out_q, out_v, out_tau = np.empty((M, robot.nq)), np.empty((M, robot.nv)), np.empty((M, 4))
-    energy, work = np.empty(M), np.empty(M)
+    V, T, work = np.empty(M), np.empty(M), np.empty(M)
     m, d, world = robot.model, ws.data, pin.Convention.WORLD
     crba, rnea, potential, stage_fn = pin.crba, pin.rnea, pin.computePotentialEnergy, _pose_kernel.pose_stage
-    model, buf, q, v, a0, y, rec, cmd = dyn.model, dyn.work, dyn.q, dyn.v, dyn.a0, dyn.y, dyn.rec, dyn.cmd
-    tau = table.reshape(-1, 4) if table is not None else np.empty((1, 4))  # row 3 n + column: step n's stage
-    times = grid.tolist()
+    model, buf, q, v, a0, y, rec = dyn.model, dyn.work, dyn.q, dyn.v, dyn.a0, dyn.y, dyn.rec
+    # the drive table, row 3 n + column for step n's stage: τ_ff, then the reference (tracking mode)
+    if table is not None:
+        drive = table.reshape(-1, 4) if ref is None else np.concatenate([table.reshape(-1, 4), ref], axis=1)
+    else:
+        drive = np.zeros((1, 4 if ref is None else 12))  # filled stage by stage
+    times = _all_stage_times(grid).tolist()  # times[3 n + column] = grid[n, column]
     for n in range(M):
         out_q[n], out_v[n], work[n] = q, v, y[8]
         for stage, column in _STAGES if n < M - 1 else _LAST:
-            t = times[n][column]
+            i = 3 * n + column
             if table is None:
-                tau[0] = _check_efforts(efforts(t, (q.copy(), v.copy())), t)
-            if reference is not None:
-                cmd[:] = _pd_command(robot, reference, gains, t, q[act], v[act])
+                t = times[i]
+                drive[0, :4] = _check_efforts(efforts(t, (q.copy(), v.copy())), t)
+                if ref is not None:
+                    drive[0, 4:] = ref[i]
+                i = 0
             if stage == 0 or stage == 4:  # the recorded state: the WORLD convention also places the bodies
                 Mq = crba(m, d, q, world)
-                V = potential(m, d)
+                V[n] = potential(m, d)
+                status = stage_fn(model, Mq, rnea(m, d, q, v, a0), drive, i, stage, dt, buf)
+                out_tau[n], T[n] = rec[:4], rec[4]
             else:
-                Mq = crba(m, d, q)
-            status = stage_fn(model, Mq, rnea(m, d, q, v, a0), tau, 0 if table is None else 3 * n + column,
-                              stage, dt, buf)
-            if stage == 0 or stage == 4:
-                out_tau[n], energy[n] = rec[:4], rec[4] + V
+                status = stage_fn(model, crba(m, d, q), rnea(m, d, q, v, a0), drive, i, stage, dt, buf)
             if status & _STOP:
-                dyn.check(status, times[n][_NEXT_COLUMN[stage]])
-    return _result(robot, grid, out_q, out_v, out_tau, None, energy, work)
+                dyn.check(status, times[3 * n + _NEXT_COLUMN[stage]])
+    return _result(robot, grid, out_q, out_v, out_tau, None, T + V, work)
 
 
 #: the kernel's status bits that stop a simulation (the working mode is not the integrator's concern)
@@ -417,7 +443,7 @@ def _rk4(rhs, y, grid: np.ndarray, dt: float, record) -> None:
             raise FloatingPointError(f"simulation diverged at t = {grid[n, 2]:.6g} s")
 
 
-def _kkt_run(robot, ws, efforts, table, initial_state, grid, dt, reference, gains, baumgarte) -> SimulationResult:
+def _kkt_run(robot, ws, efforts, table, initial_state, grid, dt, ref, gains, baumgarte) -> SimulationResult:
     q0, v0 = initial_state
     dyn = _KKTDynamics(robot, baumgarte, ws)
     act, nq = robot.actuated_v, robot.nq
@@ -434,8 +460,8 @@ def _kkt_run(robot, ws, efforts, table, initial_state, grid, dt, reference, gain
             rows[0] = robot.row_sets.index_for(q)  # one independent row set for the whole step
             Y[n] = y
         tau = _check_efforts(table[n, column] if table is not None else efforts(t, (q, v)), t)
-        if reference is not None:
-            command = _pd_command(robot, reference, gains, t, q[act], v[act])
+        if ref is not None:
+            command = _pd_command(ref[3 * n + column], gains, q[act], v[act])
             tau = tau + reduced_mass_matrix(robot, q, ws) @ command
         out = deriv.copy()
         out[:nq], out[nq:-1], out[-1] = v, dyn.acceleration(q, v, tau, rows[0]), tau @ v.take(act)

@@ -95,6 +95,52 @@ def test_sampled_efforts_are_the_stage_by_stage_spline(robot, traj, start):
     assert np.array_equal(tabulated.q, staged.q) and np.array_equal(tabulated.tau, staged.tau)
 
 
+def test_tracking_reference_is_evaluated_once_for_all_stage_times(robot, traj, start):
+    """The tracking mode tabulates its reference (q_a, q̇_a) at every stage time before the run:
+    bit for bit the per-stage evaluation (the trajectory at one time, its closed forms); the run
+    equals, to round-off, the same loop written as state-dependent efforts that evaluate the
+    reference stage by stage in Python (M_a through Eᵀ M E rather than the kernel's
+    J_a⁻ᵀ M_p J_a⁻¹: 1e-12 rad or m, measured equal to the last bit of q_a), and never calls ``reference.at`` per stage."""
+    duration = 0.3
+    grid = simulation.stage_times(duration, DT)
+    table = simulation.reference_table(robot, traj, grid)
+    per_stage = np.empty_like(table)
+    for n, row in enumerate(grid):
+        for c, t in enumerate(row):
+            p, pd, pdd = (x[None] for x in traj.at(t if n < len(grid) - 1 else row[0]))
+            qa, qad, _ = pp.geometry.actuation_rates(robot.params, p, pd, pdd)
+            per_stage[n, c] = np.concatenate([qa[0], qad[0]])
+    assert np.array_equal(table, per_stage)
+
+    ts = np.arange(0.0, duration + 1e-9, 0.02)
+    samples = robot.inverse_dynamics(*traj.at(ts)) * 1.01  # 1 % off: the loop has work to do
+    spline, (kp, kd), act = simulation.sampled_efforts(ts, samples), (1.0e4, 200.0), robot.actuated_v
+
+    def tracked(t, state):
+        q, v = state
+        p, pd, pdd = (x[None] for x in traj.at(t))
+        qa, qad, _ = pp.geometry.actuation_rates(robot.params, p, pd, pdd)
+        return spline(t) + pp.dynamics.reduced_mass_matrix(robot, q) @ (kp * (qa[0] - q[act]) + kd * (qad[0] - v[act]))
+
+    calls = []
+
+    class Counted:
+        def at(self, t):
+            calls.append(np.shape(t))
+            return traj.at(t)
+
+    res = pp.simulate(robot, samples, start, duration, DT, effort_times=ts, reference=Counted(), gains=(kp, kd))
+    assert calls == [(3 * (len(grid) - 1) + 1,)]  # one vectorized call
+    ref = pp.simulate(robot, tracked, start, duration, DT)
+    # it tracks: 1 % of the efforts off costs 1e-5 rad or m (measured 4.9e-6)
+    assert qa_error(res.q_a, robot.inverse_geometry(traj.at(res.t)[0])).max() <= 1e-5
+    print(f"tracking vs per-stage: {qa_error(res.q_a, ref.q_a).max():.2e}")
+    assert qa_error(res.q_a, ref.q_a).max() <= 1e-12
+    assert np.abs(res.tau - ref.tau).max() <= 1e-9 * np.abs(ref.tau).max()
+    kkt = pp.simulate(robot, samples, start, duration, DT, effort_times=ts, reference=traj, integrator="kkt")
+    assert qa_error(kkt.q_a, ref.q_a).max() <= 1e-8
+
+
 def test_pose_accelerations_invert_the_inverse_dynamics(robot, random_poses):
     """M_p p̈ = J_aᵀ τ − h_p gives back the p̈ whose efforts the inverse dynamics computed,
     on ≥ 500 random states (1e-10 relative; measured 7e-14)."""
