@@ -74,6 +74,13 @@ __all__ = [
 CLOSURE_OPTIONS = ("independent", "full")
 #: width of the windows after each departure and arrival of a segment reported apart, s
 JERK_WINDOW = 5e-3
+#: the default step of :func:`inverse_dynamics`, s: the step at which the stated agreement holds
+#: (docs/validation.md: ≤ 1e-4 of each actuator's peak outside the jerk windows, trajectories in
+#: the regular region with peak accelerations up to 3 m/s²; at 1 ms it holds up to about 1 m/s²)
+DEFAULT_DT = 5e-4
+#: the stated bound on EXUDYN's imposed-motion efforts at :data:`DEFAULT_DT`, relative to each
+#: actuator's peak, outside the jerk windows (:func:`jerk_windows`)
+AGREEMENT_BOUND = 1e-4
 
 
 def _exudyn():
@@ -531,7 +538,7 @@ def _drivers(robot: Paminsa, traj: Trajectory):
     return drivers
 
 
-def inverse_dynamics(robot: Paminsa, traj: Trajectory, dt: float = 1e-3, *, closures: str = "independent",
+def inverse_dynamics(robot: Paminsa, traj: Trajectory, dt: float = DEFAULT_DT, *, closures: str = "independent",
                      duration: float | None = None, spectral_radius: float = 0.2,
                      newton_tolerance: float = 1e-12) -> InverseDynamicsRun:
     """Efforts of the 4 motion drivers when EXUDYN imposes ``traj``'s q_a(t) (the ADAMS way).
@@ -548,7 +555,11 @@ def inverse_dynamics(robot: Paminsa, traj: Trajectory, dt: float = 1e-3, *, clos
     traj : Trajectory
         Rest-to-rest trajectory of the same machine.
     dt : float
-        Fixed step, s.
+        Fixed step, s. At the default 0.5 ms the efforts agree with ``robot.inverse_dynamics``
+        to :data:`AGREEMENT_BOUND` (1e-4) of each actuator's peak outside the jerk windows
+        (:func:`jerk_windows`) along trajectories in the regular region with peak accelerations
+        up to 3 m/s² (measured ≤ 3e-5; docs/validation.md). The error is second order in dt:
+        at 1 ms it reaches 1.5e-4 at 3 m/s², for half the wall time.
     closures : {"independent", "full"}
         The 20 independent closure rows (sparse LU) or all 33 (dense full-pivot LU).
     duration : float, optional
@@ -747,7 +758,13 @@ def tree_configuration(machine: ExudynMachine, poses: dict) -> np.ndarray:
 # ---------------------------------------------------------------------------- agreement, report
 def jerk_windows(traj: Trajectory, t, width: float = JERK_WINDOW) -> np.ndarray:
     """Whether each time (M,) s lies in the ``width`` s after a segment's departure or arrival,
-    where the quintic's jerk jumps: bool (M,)."""
+    where the quintic's jerk jumps: bool (M,).
+
+    A window is the closed interval [t_j, t_j + width] (to 1e-12 s) for every t_j among the
+    segments' departure and arrival times (a dwell's ends are such times; an arrival that is the
+    next departure is one window). There generalized-α answers the jump of the jerk with a
+    first-order spike that decays over a few steps: up to 1.1e-2 of the peak at 1 ms and 7.6e-3
+    at 0.5 ms at 3 m/s² (docs/validation.md)."""
     t = np.asarray(t, dtype=float)
     mask = np.zeros(t.shape, dtype=bool)
     for seg in traj.segments:

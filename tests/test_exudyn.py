@@ -68,6 +68,36 @@ def runs(machines, trajectories):
 
 CASES = [(name, kind) for name in ("paper", "balanced") for kind in ("paper_like", "waypoints")]
 
+#: two trajectories through the regular region at 3 m/s² (the stated limit), other than those
+#: above: one segment across the region (diagonal, rising, turning by −35°; 0.84 s) and two
+#: segments with a turn at the middle waypoint, where the jerk jumps from one segment to the next
+FAST = {"across": [[-0.1, 0.05, 0.25, -0.6], [0.06, -0.08, -0.35, -0.3]],
+        "turn": [[0.0, 0.0, 0.0, -0.4], [0.08, -0.05, 0.35, -0.5], [0.02, 0.06, -0.25, -0.38]]}
+
+
+@requires_exudyn
+@pytest.mark.parametrize("name", ["paper", "balanced"])
+@pytest.mark.parametrize("kind", list(FAST))
+def test_default_step_holds_the_bound_at_3_m_per_s2(machines, name, kind):
+    """The stated agreement (docs/validation.md): at the default step (0.5 ms) ≤ 1e-4 of each
+    actuator's peak outside the jerk windows along trajectories of the regular region at 3 m/s²
+    (measured ≤ 3e-5; 1 ms gives up to 1.5e-4 there), the windows ≤ 1e-2 (measured 6.9e-3)."""
+    robot = machines[name]
+    traj = pp.trajectory.through(FAST[kind], robot.params, max_acceleration=3.0)
+    assert traj.peak_linear_acceleration == pytest.approx(3.0, rel=1e-9)
+    lo, hi = np.array(pp.geometry.REGULAR_REGION).T
+    assert np.all((traj.pose >= lo) & (traj.pose <= hi))
+    assert pp.geometry.regular_mask(robot.params, traj.pose, 1e4).all()
+    run = ee.inverse_dynamics(robot, traj)
+    assert run.settings.dt == ee.DEFAULT_DT == 5e-4
+    a = ee.agreement(robot, traj, run)
+    print(f"{name}/{kind} at 3 m/s²: outside {a.outside}, windows {a.windows}, {run.seconds:.1f} s")
+    assert np.all(a.outside <= ee.AGREEMENT_BOUND), a.outside
+    assert np.all(a.windows <= WINDOW_BOUND), a.windows
+    # the windows are the 5 ms after each jump: 11 samples each at 0.5 ms
+    starts = {x for seg in traj.segments for x in (seg.t0, seg.t1)}
+    assert a.in_windows.sum() == pytest.approx(11 * len(starts), abs=len(starts))
+
 
 @requires_exudyn
 @pytest.mark.parametrize("name, kind", CASES)

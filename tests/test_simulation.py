@@ -100,7 +100,8 @@ def test_tracking_reference_is_evaluated_once_for_all_stage_times(robot, traj, s
     bit for bit the per-stage evaluation (the trajectory at one time, its closed forms); the run
     equals, to round-off, the same loop written as state-dependent efforts that evaluate the
     reference stage by stage in Python (M_a through Eᵀ M E rather than the kernel's
-    J_a⁻ᵀ M_p J_a⁻¹: 1e-12 rad or m, measured equal to the last bit of q_a), and never calls ``reference.at`` per stage."""
+    J_a⁻ᵀ M_p J_a⁻¹: 1e-12 rad or m, measured equal to the last bit of q_a), and never calls
+    ``reference.at`` per stage."""
     duration = 0.3
     grid = simulation.stage_times(duration, DT)
     table = simulation.reference_table(robot, traj, grid)
