@@ -288,25 +288,27 @@ def bench_simulation(c: Context) -> list[dict]:
         mj = MujocoSteps(r)
     except ImportError as exc:  # the MuJoCo extra is optional
         return [*out, {"name": "RK4 step at 1 ms / MuJoCo mj_step", "skipped": str(exc)}]
-    # alternating repetitions: each pair times our run and as many mj_step, one right after the other
-    pairs = 9 if c.quick else 21
+    # alternating repetitions: each times one 0.5-s run of ours (its set-up included) and as many
+    # mj_step right after it, in both modes (a 0.1-s run would charge 7 µs of set-up to every step)
+    pairs, long_steps = (9 if c.quick else 21), 500
+    exact_long = trajectory_efforts(r, tr, long_steps * dt, dt)
     ours, theirs = [], []
-    run_mj = mj.steps_for(steps)
-    simulate(r, exact, (q, v), duration, dt)
+    run_mj = mj.steps_for(long_steps)
+    simulate(r, exact_long, (q, v), long_steps * dt, dt)
     run_mj()
     for _ in range(pairs):
         t0 = time.perf_counter()
-        simulate(r, exact, (q, v), duration, dt)
+        simulate(r, exact_long, (q, v), long_steps * dt, dt)
         t1 = time.perf_counter()
         run_mj()
         t2 = time.perf_counter()
-        ours.append((t1 - t0) / steps)
-        theirs.append((t2 - t1) / steps)
+        ours.append((t1 - t0) / long_steps)
+        theirs.append((t2 - t1) / long_steps)
     ratios = [a / b for a, b in zip(ours, theirs)]
     t_pose, t_mj = statistics.median(ours), statistics.median(theirs)
     out.append(item("RK4 step at 1 ms / MuJoCo mj_step on to_mjcf(timestep=1e-3)", t_pose * 1e6, "us",
                     statistics.median(ratios), "MuJoCo mj_step (RK4, 1 ms)", "<= 0.8", mj_step_us=t_mj * 1e6,
-                    stretch="<= 0.5", integrator="pose", repetitions=pairs, steps_per_repetition=steps,
+                    stretch="<= 0.5", integrator="pose", repetitions=pairs, steps_per_repetition=long_steps,
                     ratio_min=min(ratios), ratio_max=max(ratios),
                     note="median of the per-repetition ratios, our run and mj_step alternating"))
     if t_kkt is not None:
