@@ -314,7 +314,8 @@ def simulate(
     reference : Trajectory, optional
         Tracking mode: adds a computed-torque PD loop on q_a around the efforts,
         τ = τ_ff + M_a(q) (k_p e + k_d ė), e = q_a,ref − q_a, with M_a = Eᵀ M E the reduced mass
-        matrix and the reference's q_a, q̇_a at the stage time.
+        matrix and the reference's q_a, q̇_a at the stage time, evaluated for all stage times
+        in one call before the run (:func:`reference_table`).
     gains : (float, float)
         (k_p in s⁻², k_d in s⁻¹) of the tracking loop (default: a critically damped 100 rad/s loop).
     baumgarte : (float, float), optional
