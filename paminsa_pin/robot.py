@@ -122,11 +122,14 @@ class Paminsa(PaminsaModel):
         """Share of every body and joint mass in the static efforts [N·m, N]; see statics."""
         return statics.static_torque_contributions(self, pose, working_mode=working_mode, ws=ws)
 
-    def inverse_dynamics(self, pose, pose_dot=None, pose_ddot=None, *, return_forces: bool = False,
-                         method: str = "closed_form", working_mode: str = "nominal", ws: Workspace | None = None):
-        """Actuator efforts along a motion [N·m, N·m, N·m, N]; see :func:`paminsa_pin.dynamics.inverse_dynamics`."""
-        return dynamics.inverse_dynamics(self, pose, pose_dot, pose_ddot, return_forces=return_forces,
-                                         method=method, working_mode=working_mode, ws=ws)
+    def inverse_dynamics(self, pose, pose_dot=None, pose_ddot=None, *, payload: Payload | None = None,
+                         return_forces: bool = False, method: str = "closed_form", working_mode: str = "nominal",
+                         ws: Workspace | None = None):
+        """Actuator efforts along a motion [N·m, N·m, N·m, N], with an optional payload (its body
+        and wrench); see :func:`paminsa_pin.dynamics.inverse_dynamics`."""
+        return dynamics.inverse_dynamics(self, pose, pose_dot, pose_ddot, payload=payload,
+                                         return_forces=return_forces, method=method, working_mode=working_mode,
+                                         ws=ws)
 
 
 def load(params: PaminsaParameters | None = None, *, max_condition: float = 1e4) -> Paminsa:

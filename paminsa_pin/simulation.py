@@ -37,6 +37,7 @@ from .dynamics import reduced_mass_matrix
 from .exceptions import PaminsaError
 from .geometry import actuation_rates, check_legs, kernel_parameters, wrap
 from .kinematics import platform_pose, tree_configurations
+from .statics import Payload, loaded_model
 
 if TYPE_CHECKING:
     from .model import PaminsaModel, Workspace
@@ -119,8 +120,11 @@ class _PoseDynamics:
 class _KKTDynamics:
     """Right-hand side of the constrained equations of motion, with reusable buffers."""
 
-    def __init__(self, robot: PaminsaModel, baumgarte: tuple[float, float] | None, ws: Workspace):
+    def __init__(self, robot: PaminsaModel, baumgarte: tuple[float, float] | None, ws: Workspace,
+                 payload: Payload | None = None):
         self.robot, self.ws = robot, ws
+        self.model = loaded_model(robot, payload)  # the tree, with the payload's body on the platform
+        self._wrench = None if payload is None or payload.wrench is None else np.asarray(payload.wrench, float)
         self.kp, self.kd = (0.0, 0.0) if baumgarte is None else baumgarte
         self._pairs = [(cm.calc, cd) for cm, cd in zip(robot.constraint_models, ws.constraint_datas)]
         self._drift = np.zeros((len(self._pairs), 3))  # γ of every point closure, m/s²
@@ -134,7 +138,7 @@ class _KKTDynamics:
         One ``computeAllTerms`` serves the closures (its kinematics and Jacobians are those the
         anchors need) and the KKT solve of ``forwardDynamics``.
         """
-        robot, m, d, drift, ws = self.robot, self.robot.model, self.ws.data, self._drift, self.ws
+        robot, m, d, drift, ws = self.robot, self.model, self.ws.data, self._drift, self.ws
         pin.computeAllTerms(m, d, q, v)
         for j, (calc, cd) in enumerate(self._pairs):
             calc(m, d, cd)
@@ -146,6 +150,9 @@ class _KKTDynamics:
             r = closures.stacked(self.ws, "constraint_position_error")[rows]
             gamma = gamma + self.kd * (J @ v) + self.kp * r
         self._tau[robot.actuated_v] = tau_a
+        if self._wrench is not None:  # the payload's wrench at the platform centre, world axes: Jᵀ w
+            self._tau[:] = pin.getFrameJacobian(m, d, robot.platform_frame, pin.LOCAL_WORLD_ALIGNED).T @ self._wrench
+            self._tau[robot.actuated_v] += tau_a
         return pin.forwardDynamics(m, d, self._tau, J, gamma, 0.0).copy()
 
     def last_state_report(self) -> tuple[float, float]:
@@ -274,6 +281,7 @@ def simulate(
     gains: tuple[float, float] = (1.0e4, 200.0),
     baumgarte: tuple[float, float] | None = None,
     integrator: str = "pose",
+    payload: Payload | None = None,
 ) -> SimulationResult:
     """Integrate the closed-loop dynamics with fixed-step RK4.
 
@@ -303,6 +311,11 @@ def simulate(
     integrator : {"pose", "kkt"}
         Equations of motion in the pose p with the tree rebuilt exactly at every stage
         (default), or the constraint-KKT system on the tree state (see the module).
+    payload : Payload, optional
+        A load on the platform, as in :func:`~paminsa_pin.dynamics.inverse_dynamics`: its rigid
+        body moves with the platform (in the mass matrix, the bias terms and the potential
+        energy) and its external wrench (N, N·m) acts at the platform centre; that wrench's work
+        is not in ``work``, so ``energy_error`` then also holds it.
 
     Returns
     -------
@@ -335,7 +348,7 @@ def simulate(
     grid = stage_times(duration, dt)
     table = _stage_table(efforts, grid) if hasattr(efforts, "at") else None
     run = _pose_run if integrator == "pose" else _kkt_run
-    return run(robot, ws, efforts, table, (q0, v0), grid, dt, reference, gains, baumgarte)
+    return run(robot, ws, efforts, table, (q0, v0), grid, dt, reference, gains, baumgarte, payload)
 
 
 def _pd_command(robot: PaminsaModel, reference, gains, t: float, q_a, q_a_dot) -> np.ndarray:
@@ -345,7 +358,8 @@ def _pd_command(robot: PaminsaModel, reference, gains, t: float, q_a, q_a_dot) -
     return gains[0] * (qa_ref[0] - q_a) + gains[1] * (qad_ref[0] - q_a_dot)
 
 
-def _pose_run(robot, ws, efforts, table, initial_state, grid, dt, reference, gains, _) -> SimulationResult:
+def _pose_run(robot, ws, efforts, table, initial_state, grid, dt, reference, gains, _, payload=None
+              ) -> SimulationResult:
     q0, v0 = initial_state
     dyn = _PoseDynamics(robot, ws)
     act = robot.actuated_v
@@ -365,7 +379,8 @@ def _pose_run(robot, ws, efforts, table, initial_state, grid, dt, reference, gai
     M = grid.shape[0]
     out_q, out_v, out_tau = np.empty((M, robot.nq)), np.empty((M, robot.nv)), np.empty((M, 4))
     energy, work = np.empty(M), np.empty(M)
-    m, d, world = robot.model, ws.data, pin.Convention.WORLD
+    m, d, world = loaded_model(robot, payload), ws.data, pin.Convention.WORLD
+    wrench = None if payload is None or payload.wrench is None else _pose_wrench(payload)
     crba, rnea, potential, stage_fn = pin.crba, pin.rnea, pin.computePotentialEnergy, _pose_kernel.pose_stage
     model, buf, q, v, a0, y, rec, cmd = dyn.model, dyn.work, dyn.q, dyn.v, dyn.a0, dyn.y, dyn.rec, dyn.cmd
     tau = table.reshape(-1, 4) if table is not None else np.empty((1, 4))  # row 3 n + column: step n's stage
@@ -383,8 +398,10 @@ def _pose_run(robot, ws, efforts, table, initial_state, grid, dt, reference, gai
                 V = potential(m, d)
             else:
                 Mq = crba(m, d, q)
-            status = stage_fn(model, Mq, rnea(m, d, q, v, a0), tau, 0 if table is None else 3 * n + column,
-                              stage, dt, buf)
+            h = rnea(m, d, q, v, a0)
+            if wrench is not None:
+                h = h - _wrench_tree_efforts(robot, dyn.grad, wrench)
+            status = stage_fn(model, Mq, h, tau, 0 if table is None else 3 * n + column, stage, dt, buf)
             if stage == 0 or stage == 4:
                 out_tau[n], energy[n] = rec[:4], rec[4] + V
             if status & _STOP:
@@ -417,9 +434,27 @@ def _rk4(rhs, y, grid: np.ndarray, dt: float, record) -> None:
             raise FloatingPointError(f"simulation diverged at t = {grid[n, 2]:.6g} s")
 
 
-def _kkt_run(robot, ws, efforts, table, initial_state, grid, dt, reference, gains, baumgarte) -> SimulationResult:
+def _pose_wrench(payload: Payload) -> np.ndarray:
+    """The generalized force Q_p (4,) of the payload's wrench in the pose coordinates (x, y, θ, z):
+    (f_x, f_y, m_z, f_z) in N, N, N·m, N (its virtual work f · δc + m_z δθ at the platform centre c;
+    the platform does not tilt)."""
+    w = np.asarray(payload.wrench, dtype=float)
+    return np.array([w[0], w[1], w[5], w[2]])
+
+
+def _wrench_tree_efforts(robot: PaminsaModel, grad: np.ndarray, wrench_p: np.ndarray) -> np.ndarray:
+    """A tree effort b (nv,) with Kᵀ b = Q_p (the pose force ``wrench_p``, :func:`_pose_wrench`) at
+    the stage whose source gradients are ``grad`` (14, 4): on the actuated joints, J_a⁻ᵀ Q_p
+    (K's actuated rows are J_a), zero elsewhere (N·m, N)."""
+    b = np.zeros(robot.nv)
+    b[robot.actuated_v] = np.linalg.solve(grad[list(_kernel.ACTUATED_SOURCES)].T, wrench_p)
+    return b
+
+
+def _kkt_run(robot, ws, efforts, table, initial_state, grid, dt, reference, gains, baumgarte, payload=None
+             ) -> SimulationResult:
     q0, v0 = initial_state
-    dyn = _KKTDynamics(robot, baumgarte, ws)
+    dyn = _KKTDynamics(robot, baumgarte, ws, payload)
     act, nq = robot.actuated_v, robot.nq
     M = grid.shape[0]
     Y, out_tau = np.empty((M, 2 * nq + 1)), np.empty((M, 4))
@@ -436,7 +471,7 @@ def _kkt_run(robot, ws, efforts, table, initial_state, grid, dt, reference, gain
         tau = _check_efforts(table[n, column] if table is not None else efforts(t, (q, v)), t)
         if reference is not None:
             command = _pd_command(robot, reference, gains, t, q[act], v[act])
-            tau = tau + reduced_mass_matrix(robot, q, ws) @ command
+            tau = tau + reduced_mass_matrix(robot, q, ws, model=dyn.model) @ command
         out = deriv.copy()
         out[:nq], out[nq:-1], out[-1] = v, dyn.acceleration(q, v, tau, rows[0]), tau @ v.take(act)
         if stage in (0, 4):

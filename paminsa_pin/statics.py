@@ -6,6 +6,8 @@ route, :mod:`paminsa_pin.routes`): the paper's eqs. (1)–(3), all masses at onc
 
 from __future__ import annotations
 
+import threading
+from collections import OrderedDict
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -22,14 +24,20 @@ if TYPE_CHECKING:
 
 @dataclass(frozen=True)
 class Payload:
-    """A load carried by the platform.
+    """A load carried by the platform: a rigid body and, optionally, an external wrench.
 
     Attributes
     ----------
     mass : float
-        A point mass, kg (≥ 0), at ``offset`` from the platform centre.
+        The load's mass, kg (≥ 0), its centre of mass at ``offset`` from the platform centre.
     offset : tuple of 3 floats
-        Position of the point mass in the platform frame, m.
+        Position of the load's centre of mass in the platform frame, m.
+    inertia : tuple of 3 floats
+        Principal moments (I_xx, I_yy, I_zz) of the load about its centre of mass, along the
+        platform axes, kg·m² (each ≥ 0 and no larger than the sum of the other two, as for any
+        rigid body); zero (a point mass) by default. It only acts in the dynamics
+        (:func:`paminsa_pin.dynamics.inverse_dynamics`, :func:`paminsa_pin.simulate`, the base
+        wrench): at rest a load loads the actuators by its weight alone.
     wrench : tuple of 6 floats, optional
         An external wrench applied to the platform at its centre, world axes:
         (f_x, f_y, f_z) in N, (m_x, m_y, m_z) in N·m.
@@ -38,32 +46,93 @@ class Payload:
     mass: float = 0.0
     offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
     wrench: tuple[float, float, float, float, float, float] | None = None
+    inertia: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
-        values = [self.mass, *self.offset, *(self.wrench or ())]
-        if len(self.offset) != 3 or (self.wrench is not None and len(self.wrench) != 6):
-            raise ValueError("payload offset must have 3 components (m) and wrench 6 (N, N·m)")
-        if not np.all(np.isfinite(values)):
+        if len(self.offset) != 3 or len(self.inertia) != 3 or (self.wrench is not None and len(self.wrench) != 6):
+            raise ValueError("payload offset must have 3 components (m), inertia 3 (kg·m²) and wrench 6 (N, N·m)")
+        values = [self.mass, *self.offset, *self.inertia, *(self.wrench or ())]
+        if not np.all(np.isfinite(np.asarray(values, dtype=float))):
             raise ValueError(f"payload values must be finite, got {values}")
         if self.mass < 0:
             raise ValueError(f"payload mass must be >= 0 kg, got {self.mass}")
+        inertia = np.asarray(self.inertia, dtype=float)
+        for axis, value in zip("xyz", inertia):
+            if value < 0:
+                raise ValueError(f"payload inertia I_{axis}{axis} must be >= 0 kg·m², got {value}")
+        slack = 1e-12 * inertia.sum()
+        for i, axis in enumerate("xyz"):
+            others = inertia.sum() - inertia[i]
+            if inertia[i] > others + slack:
+                raise ValueError(
+                    f"payload inertia I_{axis}{axis} = {inertia[i]} kg·m² exceeds the sum of the other two "
+                    f"principal moments ({others} kg·m²) by {inertia[i] - others:.3g} kg·m²: no rigid body has "
+                    "such moments (triangle inequality)")
 
-    def external_forces(self, robot: PaminsaModel, data: pin.Data) -> list:
-        """The payload as Pinocchio external forces per joint (LOCAL joint frames), after FK."""
-        m = robot.model
-        frame = m.frames[robot.platform_frame]
+    @property
+    def has_body(self) -> bool:
+        """Whether the load has a mass or an inertia (else it is at most a wrench)."""
+        return self.mass > 0 or any(self.inertia)
+
+    def spatial_inertia(self) -> pin.Inertia:
+        """The load's spatial inertia about the platform frame's origin, platform axes
+        (mass kg, centre of mass m, rotational inertia kg·m²)."""
+        return pin.Inertia(float(self.mass), np.asarray(self.offset, dtype=float),
+                           np.diag(np.asarray(self.inertia, dtype=float)))
+
+    def world_wrench(self, robot: PaminsaModel, data: pin.Data, *, weight: bool = True) -> pin.Force:
+        """The payload's applied wrench about the world origin, world axes (N, N·m), after FK:
+        its weight (with ``weight``) and its external wrench."""
         oMp = data.oMf[robot.platform_frame]
         world = pin.Force.Zero()
-        if self.mass > 0:
+        if weight and self.mass > 0:
             point = oMp.act(np.asarray(self.offset, dtype=float))
             f = np.array([0.0, 0.0, -self.mass * robot.params.g])
             world += pin.Force(f, np.cross(point, f))
         if self.wrench is not None:
             w = np.asarray(self.wrench, dtype=float)
             world += pin.Force(w[:3], w[3:] + np.cross(oMp.translation, w[:3]))
+        return world
+
+    def external_forces(self, robot: PaminsaModel, data: pin.Data, *, weight: bool = True) -> list:
+        """The payload as Pinocchio external forces per joint (LOCAL joint frames), after FK:
+        its weight (with ``weight``; the dynamics carry it as a body instead) and its wrench."""
+        m = robot.model
+        frame = m.frames[robot.platform_frame]
         fext = [pin.Force.Zero() for _ in range(m.njoints)]
-        fext[frame.parentJoint] = data.oMi[frame.parentJoint].actInv(world)
+        fext[frame.parentJoint] = data.oMi[frame.parentJoint].actInv(self.world_wrench(robot, data, weight=weight))
         return fext
+
+
+#: models with a payload's body added to the platform's, per machine (bounded, most recent last)
+_LOADED_MODELS_KEPT = 16
+_LOADED_LOCK = threading.Lock()
+
+
+def loaded_model(robot: PaminsaModel, payload: Payload | None) -> pin.Model:
+    """The machine's tree with the payload's rigid body (mass, centre of mass, inertia) added to
+    the platform's body: ``robot.model`` itself without a payload body, else a copy made once per
+    (machine, body) and cached on the machine (immutable, shared by threads like the machine's
+    own model; a workspace of the machine serves it, the tree's structure being the same)."""
+    if payload is None or not payload.has_body:
+        return robot.model
+    key = (float(payload.mass), tuple(map(float, payload.offset)), tuple(map(float, payload.inertia)))
+    cache = robot.__dict__.get("_loaded_models")
+    if cache is not None:
+        hit = cache.get(key)
+        if hit is not None:
+            return hit
+    with _LOADED_LOCK:
+        cache = robot.__dict__.setdefault("_loaded_models", OrderedDict())
+        hit = cache.get(key)
+        if hit is None:
+            hit = pin.Model(robot.model)
+            frame = hit.frames[robot.platform_frame]
+            hit.inertias[frame.parentJoint] += frame.placement.act(payload.spatial_inertia())
+            cache[key] = hit
+            while len(cache) > _LOADED_MODELS_KEPT:
+                cache.popitem(last=False)
+        return hit
 
 
 def gravity_terms(robot: PaminsaModel, q: np.ndarray, payload: Payload | None, ws: Workspace) -> np.ndarray:
