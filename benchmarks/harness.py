@@ -156,6 +156,21 @@ def bench_inverse_dynamics(c: Context) -> list[dict]:
                  "bare pin.rnea", "<= 5", method="closed_form", stretch="<= 3")]
 
 
+def bench_base_wrench(c: Context) -> list[dict]:
+    """The wrench on the base along the paper-like trajectory (batched), per sample, and the peak
+    shaking of the whole trajectory (context)."""
+    from paminsa_pin import wrench
+
+    tr, r = c.traj, c.robot
+    n = len(tr) if not c.quick else 300
+    p, pd, pdd = tr.pose[:n], tr.pose_dot[:n], tr.pose_ddot[:n]
+    t = median_time(lambda: r.base_wrench(p, pd, pdd), repeat=c.rep) / n
+    tp = median_time(lambda: wrench.peak_shaking(r, tr), repeat=c.rep)
+    return [item("base wrench per sample", t * 1e6, "us", t / c.rnea, "bare pin.rnea", "<= 3", samples=n),
+            item("peak shaking along the paper-like trajectory", tp * 1e3, "ms", tp / len(tr) / c.rnea,
+                 "bare pin.rnea (per sample)", None, samples=len(tr))]
+
+
 def bench_statics(c: Context) -> list[dict]:
     from paminsa_pin import maps
 
@@ -510,6 +525,7 @@ def bench_memory(c: Context) -> list[dict]:
 
 ITEMS = [
     ("inverse_dynamics", bench_inverse_dynamics),
+    ("base_wrench", bench_base_wrench),
     ("statics", bench_statics),
     ("paper_model", bench_paper),
     ("inverse_geometry", bench_inverse_geometry),

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import closures, dynamics, kinematics, routes, statics
+from . import closures, dynamics, kinematics, routes, statics, wrench
 from ._arrays import as_batch, broadcast_rates, like_input, worded_for
 from .geometry import NOMINAL_POSE, actuation_rates, check_nominal, inverse_geometry
 from .model import PaminsaModel, Workspace
@@ -130,6 +130,23 @@ class Paminsa(PaminsaModel):
         return dynamics.inverse_dynamics(self, pose, pose_dot, pose_ddot, payload=payload,
                                          return_forces=return_forces, method=method, working_mode=working_mode,
                                          ws=ws)
+
+    # ------------------------------------------------------------------ the base
+    def base_wrench(self, pose, pose_dot=None, pose_ddot=None, *, payload: Payload | None = None,
+                    method: str = "closed_form", working_mode: str = "nominal", ws: Workspace | None = None
+                    ) -> np.ndarray:
+        """Wrench on the base (F [N], M_O [N·m] about the base origin, world axes), (6,) or (N, 6),
+        gravity included; see :func:`paminsa_pin.wrench.base_wrench`."""
+        return wrench.base_wrench(self, pose, pose_dot, pose_ddot, payload=payload, method=method,
+                                  working_mode=working_mode, ws=ws)
+
+    def shaking_wrench(self, pose, pose_dot=None, pose_ddot=None, *, payload: Payload | None = None,
+                       method: str = "closed_form", working_mode: str = "nominal", ws: Workspace | None = None
+                       ) -> np.ndarray:
+        """The base wrench's dynamic part (−dP/dt [N], −dH_O/dt [N·m]), (6,) or (N, 6); see
+        :func:`paminsa_pin.wrench.shaking_wrench`."""
+        return wrench.shaking_wrench(self, pose, pose_dot, pose_ddot, payload=payload, method=method,
+                                     working_mode=working_mode, ws=ws)
 
 
 def load(params: PaminsaParameters | None = None, *, max_condition: float = 1e4) -> Paminsa:
