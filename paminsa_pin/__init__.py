@@ -8,7 +8,7 @@ Arakelian, Guégan, Briot, "Static and dynamic analysis of the PAMINSA", ASME ID
     robot.static_torques([0.05, -0.03, 1.047, -0.3])
 """
 
-from . import paper, trajectory
+from . import dexterity, paper, trajectory, wrench
 from ._version import __version__
 from .balancing import balance
 from .exceptions import (
@@ -20,7 +20,7 @@ from .exceptions import (
     WorkspaceError,
 )
 from .geometry import NOMINAL_POSE
-from .maps import TorqueMap, static_torque_map
+from .maps import DexterityMap, TorqueMap, dexterity_map, static_torque_map
 from .parameters import Counterweight, PaminsaParameters
 from .robot import Paminsa, load
 from .simulation import SimulationResult, simulate
@@ -30,6 +30,7 @@ __all__ = [
     "NOMINAL_POSE",
     "ConvergenceError",
     "Counterweight",
+    "DexterityMap",
     "Paminsa",
     "PaminsaError",
     "PaminsaParameters",
@@ -42,9 +43,12 @@ __all__ = [
     "WorkspaceError",
     "__version__",
     "balance",
+    "dexterity",
+    "dexterity_map",
     "load",
     "paper",
     "simulate",
     "static_torque_map",
     "trajectory",
+    "wrench",
 ]

@@ -1,4 +1,4 @@
-"""Workspace maps of the static efforts (the paper's Fig. 3: input torques over the workspace)."""
+"""Workspace maps (the paper's Fig. 3): the static efforts and the dexterity over the workspace."""
 
 from __future__ import annotations
 
@@ -8,6 +8,7 @@ import numpy as np
 import scipy.ndimage
 from tqdm.auto import tqdm
 
+from .dexterity import characteristic_length, inverse_condition
 from .geometry import actuation_jacobian, regular_mask
 from .parameters import PaminsaParameters
 from .robot import Paminsa
@@ -111,3 +112,89 @@ def static_torque_map(
     mask = np.repeat(~valid[:, None], 4, axis=1)
     tau_grid = np.ma.MaskedArray(tau, mask=mask).reshape(int(ny), int(nx), 4)
     return TorqueMap(x, y, float(theta), float(z), tau_grid, valid.reshape(int(ny), int(nx)))
+
+
+@dataclass(frozen=True)
+class DexterityMap:
+    """The inverse condition number κ⁻¹ of the dimensionless actuation Jacobian over a
+    horizontal grid of platform positions at fixed θ and z (:mod:`paminsa_pin.dexterity`).
+
+    Attributes
+    ----------
+    x, y : numpy.ndarray, (nx,) and (ny,)
+        Grid coordinates of the platform centre, m.
+    theta, z : float
+        Platform orientation (rad) and height (m) of the map.
+    kappa : numpy.ma.MaskedArray, (ny, nx)
+        κ⁻¹ in [0, 1] (dimensionless), masked where ``valid`` is False.
+    valid : numpy.ndarray of bool, (ny, nx)
+        True where the pose is assemblable, regular and connected to the map's centre, as in
+        :class:`TorqueMap`.
+    length : float
+        The characteristic length L of the scaling, m.
+    """
+
+    x: np.ndarray
+    y: np.ndarray
+    theta: float
+    z: float
+    kappa: np.ma.MaskedArray
+    valid: np.ndarray
+    length: float
+
+    def extrema(self) -> tuple[float, float]:
+        """(min, max) of κ⁻¹ over the valid part of the map (NaN if none is valid)."""
+        if self.kappa.count() == 0:
+            return float("nan"), float("nan")
+        return float(self.kappa.min()), float(self.kappa.max())
+
+
+def dexterity_map(
+    theta: float = np.pi / 3,
+    z: float = -0.3,
+    x_range: tuple[float, float] = (-0.32, 0.32),
+    y_range: tuple[float, float] = (-0.32, 0.32),
+    resolution: int | tuple[int, int] = 200,
+    params: PaminsaParameters | None = None,
+    *,
+    robot: Paminsa | None = None,
+    length: float | None = None,
+) -> DexterityMap:
+    """κ⁻¹ over the workspace at fixed (θ, z), on the grid and workspace mask of
+    :func:`static_torque_map` (the paper's Fig. 3 layout).
+
+    Parameters
+    ----------
+    theta : float
+        Platform orientation, rad.
+    z : float
+        Platform height, m.
+    x_range, y_range : (float, float)
+        Extent of the grid, m.
+    resolution : int or (int, int)
+        Grid points along x and y.
+    params : PaminsaParameters, optional
+        Machine parameters (default: the paper's set); ignored when ``robot`` is given.
+    length : float, optional
+        Characteristic length L, m (default: the platform radius,
+        :func:`~paminsa_pin.dexterity.characteristic_length`).
+    """
+    robot = robot or Paminsa(params)
+    nx, ny = (resolution, resolution) if isinstance(resolution, (int, np.integer)) else resolution
+    if nx < 2 or ny < 2 or not (x_range[1] > x_range[0] and y_range[1] > y_range[0]):
+        raise ValueError(f"need ≥ 2 points and increasing ranges, got {resolution}, {x_range}, {y_range}")
+    if not np.all(np.isfinite([theta, z, *x_range, *y_range])):
+        raise ValueError("theta, z and the ranges must be finite")
+    x = np.linspace(*x_range, int(nx))
+    y = np.linspace(*y_range, int(ny))
+    X, Y = np.meshgrid(x, y)
+    poses = np.column_stack([X.ravel(), Y.ravel(), np.full(X.size, theta), np.full(X.size, z)])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        Ja = actuation_jacobian(robot.params, poses)
+    valid = _connected_to_centre(regular_mask(robot.params, poses, robot.max_condition, Ja), X, Y)
+    kappa = np.zeros(poses.shape[0])
+    L = characteristic_length(robot.params) if length is None else length
+    if valid.any():
+        kappa[valid] = inverse_condition(robot, poses[valid], length=L)
+    grid = np.ma.MaskedArray(kappa, mask=~valid).reshape(int(ny), int(nx))
+    return DexterityMap(x, y, float(theta), float(z), grid, valid.reshape(int(ny), int(nx)), float(L))

@@ -1,4 +1,4 @@
-"""Figures in the style of the paper: Fig. 3 (torque maps) and Figs. 6–7 (efforts along a motion).
+"""Figures in the style of the paper: Fig. 3 (torque and dexterity maps) and Figs. 6–7 (efforts along a motion).
 
 Built on :class:`matplotlib.figure.Figure` (no pyplot): importing this module leaves the
 session's matplotlib backend and figure state alone.
@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from .maps import TorqueMap
+from .maps import DexterityMap, TorqueMap
 
 #: the actuators' names and the unit of each effort
 ACTUATORS = ("M1", "M2", "M3", "M4")
@@ -166,3 +166,40 @@ def _finish(fig: Figure, path):
         fig.savefig(path, dpi=110)
         return Path(path)
     return fig
+
+
+def dexterity_map_figure(dmap: DexterityMap, title: str = "", path=None, note: str = ""):
+    """κ⁻¹ over the map (one panel, colour scale [0, 1]), the workspace boundary drawn.
+
+    Parameters
+    ----------
+    dmap : DexterityMap
+        The map (κ⁻¹ dimensionless).
+    title : str
+        Figure title (default: the map's θ, z and characteristic length).
+    path : str or Path, optional
+        Write a PNG there.
+    note : str
+        A line printed under the figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure or Path
+        The figure, or the written PNG's path when ``path`` is given.
+    """
+    fig = Figure(figsize=(6.6, 5.6), layout="constrained")
+    ax = fig.subplots()
+    extent = (dmap.x[0], dmap.x[-1], dmap.y[0], dmap.y[-1])
+    im = ax.imshow(dmap.kappa, origin="lower", extent=extent, cmap="viridis", vmin=0.0, vmax=1.0)
+    if dmap.valid.any():
+        ax.contour(dmap.x, dmap.y, dmap.valid.astype(float), levels=[0.5], colors="k", linewidths=1.2)
+    lo, hi = dmap.extrema()
+    ax.set_xlabel(f"x [m]\ninside the boundary: min {lo:.3g}, max {hi:.3g}")
+    ax.set_ylabel("y [m]")
+    ax.set_aspect("equal")
+    fig.colorbar(im, ax=ax, label="κ⁻¹ = σ_min/σ_max of J_L [–]", shrink=0.9)
+    fig.suptitle(title or f"Dexterity κ⁻¹, θ = {np.degrees(dmap.theta):.0f}°, z = {dmap.z} m, "
+                 f"L = {dmap.length:g} m")
+    if note:
+        fig.supxlabel(note, fontsize=9)
+    return _finish(fig, path)

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import closures, dynamics, kinematics, routes, statics, wrench
+from . import closures, dexterity, dynamics, kinematics, routes, statics, wrench
 from ._arrays import as_batch, broadcast_rates, like_input, worded_for
 from .geometry import NOMINAL_POSE, actuation_rates, check_nominal, inverse_geometry
 from .model import PaminsaModel, Workspace
@@ -147,6 +147,13 @@ class Paminsa(PaminsaModel):
         :func:`paminsa_pin.wrench.shaking_wrench`."""
         return wrench.shaking_wrench(self, pose, pose_dot, pose_ddot, payload=payload, method=method,
                                      working_mode=working_mode, ws=ws)
+
+    # ------------------------------------------------------------------ dexterity
+    def dexterity(self, pose, *, length: float | None = None, working_mode: str = "nominal"):
+        """Inverse condition number κ⁻¹ ∈ [0, 1] of the dimensionless actuation Jacobian J_L
+        (characteristic length ``length`` m, default the platform radius), float or (N,); see
+        :func:`paminsa_pin.dexterity.inverse_condition`."""
+        return dexterity.inverse_condition(self, pose, length=length, working_mode=working_mode)
 
 
 def load(params: PaminsaParameters | None = None, *, max_condition: float = 1e4) -> Paminsa:
