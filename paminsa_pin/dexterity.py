@@ -17,9 +17,10 @@ Choice of L (:func:`characteristic_length`): the platform radius R_pl. The legs 
 platform at its points P6_k, R_pl from its centre; a turn θ̇ moves them at R_pl θ̇. With L = R_pl,
 a unit of every column of J_L moves those points by the same distance, so the conditioning
 compares like with like — the argument behind the "point-based" normalisations of the literature.
-It is also, for the paper's set, where the global conditioning index peaks as L varies (within a
-few per cent of its maximum, docs/machine-at-work.md): Angeles' characteristic length (the L that
-gives the best conditioning the machine can reach) is close to it. Any other L > 0 can be given.
+It needs no optimisation and does not move when the masses change. Angeles' characteristic length
+(:func:`isotropic_length`: the L for which the machine reaches κ⁻¹ = 1 at some pose; 0.0776 m at
+θ = ±42.9°, x = y = 0 for the paper's set) and the L that maximises the global conditioning index
+(≈ 0.094 m) are both close to it (docs/machine-at-work.md). Any other L > 0 can be given.
 
 The *global conditioning index* (Gosselin and Angeles) is the mean of κ⁻¹ over the workspace;
 here over the regular region (:data:`~paminsa_pin.geometry.REGULAR_REGION`, nominal working
@@ -42,7 +43,7 @@ if TYPE_CHECKING:
     from .parameters import PaminsaParameters
 
 __all__ = ["GlobalConditioning", "characteristic_length", "global_conditioning_index", "inverse_condition",
-           "scaled_jacobian"]
+           "isotropic_length", "scaled_jacobian"]
 
 
 def characteristic_length(params: PaminsaParameters) -> float:
@@ -164,3 +165,51 @@ def global_conditioning_index(robot: PaminsaModel, samples: int = 20000, seed: i
     kappa = np.asarray(inverse_condition(robot, poses, length=L))
     return GlobalConditioning(float(kappa.mean()), float(kappa.std(ddof=1) / np.sqrt(kappa.size)), int(kappa.size),
                               L, int(seed))
+
+
+def isotropic_length(robot: PaminsaModel, z: float = -0.4) -> tuple[float, np.ndarray]:
+    """Angeles' characteristic length: the L (m) and the pose where J_L is isotropic, κ⁻¹ = 1.
+
+    The horizontal block ∂(θ1, θ2, θ3)/∂(x, y, θ) does not depend on z, and by the machine's
+    three-fold symmetry its best conditioning is at x = y = 0; there κ⁻¹ is maximised over (θ, L)
+    (Nelder–Mead from θ = ±π/6, L = R_pl), and the answer is checked: κ⁻¹ = 1 to 1e-9 at it.
+
+    Parameters
+    ----------
+    z : float
+        Height of the returned pose, m (any assemblable height gives the same κ⁻¹).
+
+    Returns
+    -------
+    (float, numpy.ndarray)
+        L in m and the isotropic pose (0, 0, θ, z) (m, m, rad, m), θ > 0 (−θ is isotropic too).
+
+    Raises
+    ------
+    ConvergenceError
+        When no isotropic pose is found (κ⁻¹ < 1 − 1e-9 at the optimum): the machine then has
+        no characteristic length in Angeles' sense.
+    """
+    import scipy.optimize
+
+    from .exceptions import ConvergenceError, PaminsaError
+
+    def cost(v: np.ndarray) -> float:
+        theta, L = float(v[0]), float(v[1])
+        if not L > 0:
+            return 2.0
+        try:
+            return 1.0 - float(inverse_condition(robot, [0.0, 0.0, theta, z], length=L))
+        except PaminsaError:
+            return 2.0
+
+    best = min((scipy.optimize.minimize(cost, np.array([t0, robot.params.R_pl]), method="Nelder-Mead",
+                                        options={"xatol": 1e-12, "fatol": 1e-15, "maxiter": 2000})
+                for t0 in (np.pi / 6, -np.pi / 6)), key=lambda r: r.fun)
+    theta, L = abs(float(best.x[0])), float(best.x[1])
+    pose = np.array([0.0, 0.0, theta, z])
+    kappa = float(inverse_condition(robot, pose, length=L))
+    if not kappa >= 1.0 - 1e-9:
+        raise ConvergenceError(f"no isotropic pose found: the best κ⁻¹ is {kappa:.9g} at θ = {theta:.6g} rad, "
+                               f"L = {L:.6g} m (< 1 − 1e-9)")
+    return L, pose

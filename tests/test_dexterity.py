@@ -129,3 +129,27 @@ def test_bad_input(robot):
     assert 0 <= robot.dexterity([0.0, 0.0, 1.4, -0.3], working_mode="any") <= 1
     with pytest.raises(ValueError, match="samples must be an integer >= 100"):
         dexterity.global_conditioning_index(robot, 10)
+
+
+def test_isotropic_length(robot):
+    """Angeles' characteristic length: at the pose found, every singular value of J_L is 1/k
+    (the carriage's), and moving θ or L lowers κ⁻¹."""
+    L, pose = dexterity.isotropic_length(robot)
+    assert abs(L - 0.0776) <= 5e-4
+    assert np.degrees(pose[2]) == pytest.approx(42.9, abs=0.05)
+    J = dexterity.scaled_jacobian(geometry.actuation_jacobian(robot.params, pose[None])[0], L)
+    assert np.allclose(np.linalg.svd(J, compute_uv=False), 1 / robot.params.k, rtol=1e-8)
+    for dt, dL in ((1e-2, 0), (-1e-2, 0), (0, 1e-3), (0, -1e-3)):
+        assert robot.dexterity(pose + [0, 0, dt, 0], length=L + dL) < 1 - 1e-6
+    mirrored = pose * [1, 1, -1, 1]
+    assert robot.dexterity(mirrored, length=L) == pytest.approx(1.0, abs=1e-9)
+
+
+def test_platform_radius_is_near_the_best_global_conditioning(robot):
+    """The default L = R_pl gives a GCI within 1 % of the best over L (about 0.094 m)."""
+    lengths = np.linspace(0.05, 0.2, 16)
+    values = [dexterity.global_conditioning_index(robot, 4000, seed=21, length=L).value for L in lengths]
+    best = lengths[int(np.argmax(values))]
+    assert 0.085 <= best <= 0.105
+    at_rpl = dexterity.global_conditioning_index(robot, 4000, seed=21).value
+    assert at_rpl >= 0.99 * max(values)
