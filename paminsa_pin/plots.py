@@ -168,15 +168,15 @@ def _finish(fig: Figure, path):
     return fig
 
 
-def dexterity_map_figure(dmap: DexterityMap, title: str = "", path=None, note: str = ""):
-    """κ⁻¹ over the map (one panel, colour scale [0, 1]), the workspace boundary drawn.
+def dexterity_map_figure(dmap, title: str = "", path=None, note: str = ""):
+    """κ⁻¹ over one map or side by side over several (colour scale [0, 1]), the workspace boundary drawn.
 
     Parameters
     ----------
-    dmap : DexterityMap
-        The map (κ⁻¹ dimensionless).
+    dmap : DexterityMap or sequence of DexterityMap
+        The map(s) (κ⁻¹ dimensionless), one panel each.
     title : str
-        Figure title (default: the map's θ, z and characteristic length).
+        Figure title (default: the characteristic length).
     path : str or Path, optional
         Write a PNG there.
     note : str
@@ -187,19 +187,65 @@ def dexterity_map_figure(dmap: DexterityMap, title: str = "", path=None, note: s
     matplotlib.figure.Figure or Path
         The figure, or the written PNG's path when ``path`` is given.
     """
-    fig = Figure(figsize=(6.6, 5.6), layout="constrained")
-    ax = fig.subplots()
-    extent = (dmap.x[0], dmap.x[-1], dmap.y[0], dmap.y[-1])
-    im = ax.imshow(dmap.kappa, origin="lower", extent=extent, cmap="viridis", vmin=0.0, vmax=1.0)
-    if dmap.valid.any():
-        ax.contour(dmap.x, dmap.y, dmap.valid.astype(float), levels=[0.5], colors="k", linewidths=1.2)
-    lo, hi = dmap.extrema()
-    ax.set_xlabel(f"x [m]\ninside the boundary: min {lo:.3g}, max {hi:.3g}")
-    ax.set_ylabel("y [m]")
-    ax.set_aspect("equal")
-    fig.colorbar(im, ax=ax, label="κ⁻¹ = σ_min/σ_max of J_L [–]", shrink=0.9)
-    fig.suptitle(title or f"Dexterity κ⁻¹, θ = {np.degrees(dmap.theta):.0f}°, z = {dmap.z} m, "
-                 f"L = {dmap.length:g} m")
+    dmaps: list[DexterityMap] = [dmap] if isinstance(dmap, DexterityMap) else list(dmap)
+    fig = Figure(figsize=(1.0 + 5.6 * len(dmaps), 5.6), layout="constrained")
+    axes = np.atleast_1d(fig.subplots(1, len(dmaps)))
+    images = []
+    for ax, m in zip(axes, dmaps):
+        extent = (m.x[0], m.x[-1], m.y[0], m.y[-1])
+        images.append(ax.imshow(m.kappa, origin="lower", extent=extent, cmap="viridis", vmin=0.0, vmax=1.0))
+        if m.valid.any():
+            ax.contour(m.x, m.y, m.valid.astype(float), levels=[0.5], colors="k", linewidths=1.2)
+        lo, hi = m.extrema()
+        ax.set_title(f"θ = {np.degrees(m.theta):.0f}°, z = {m.z:g} m")
+        ax.set_xlabel(f"x [m]\ninside the boundary: min {lo:.3g}, max {hi:.3g}")
+        ax.set_ylabel("y [m]")
+        ax.set_aspect("equal")
+    fig.colorbar(images[0], ax=list(axes), label="κ⁻¹ = σ_min/σ_max of J_L [–]", shrink=0.9)
+    fig.suptitle(title or f"Dexterity κ⁻¹ of the actuation Jacobian, L = {dmaps[0].length:g} m")
     if note:
         fig.supxlabel(note, fontsize=9)
+    return _finish(fig, path)
+
+
+def shaking_figure(curves: dict, title: str = "", path=None, *, arrival: float | None = None):
+    """The shaking wrench along a motion: |(F_x, F_y)| and F_z (N), |M_O| (N·m), one line per machine.
+
+    Parameters
+    ----------
+    curves : dict
+        Label → ``(t, wrench)``: times (N,) s and the shaking wrench (N, 6), (F_x, F_y, F_z) in N
+        and (M_x, M_y, M_z) in N·m about the base origin (:func:`paminsa_pin.wrench.shaking_wrench`).
+    title : str
+        Figure title.
+    path : str or Path, optional
+        Write a PNG there.
+    arrival : float, optional
+        End of the motion, s: a dotted line on every panel.
+
+    Returns
+    -------
+    matplotlib.figure.Figure or Path
+        The figure, or the written PNG's path when ``path`` is given.
+    """
+    fig = Figure(figsize=(16, 4.6), layout="constrained")
+    axes = fig.subplots(1, 3, sharex=True)
+    panels = (("horizontal shaking force |(F_x, F_y)|", "N", lambda w: np.hypot(w[:, 0], w[:, 1])),
+              ("vertical shaking force F_z", "N", lambda w: w[:, 2]),
+              ("shaking moment |M_O| about the base origin", "N·m", lambda w: np.linalg.norm(w[:, 3:], axis=1)))
+    styles = ["-", "--", ":", "-."]
+    for ax, (name, unit, value) in zip(axes, panels):
+        for k, (label, (t, w)) in enumerate(curves.items()):
+            v = value(np.asarray(w))
+            peak = float(np.abs(v).max())
+            ax.plot(t, v, linestyle=styles[k % len(styles)], lw=1.6, label=f"{label} (peak {peak:.3g} {unit})")
+        if arrival is not None:
+            ax.axvline(arrival, color="0.4", ls=":", lw=1.0)
+        ax.set_title(name)
+        ax.set_ylabel(f"[{unit}]")
+        ax.set_xlabel("t [s]")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    if title:
+        fig.suptitle(title)
     return _finish(fig, path)

@@ -24,15 +24,23 @@ from pathlib import Path
 import numpy as np
 from tqdm.auto import tqdm
 
-from . import simulation, trajectory
+from . import dexterity, simulation, trajectory, wrench
 from .balancing import balance
 from .document import Block, Figure, Paragraph, Table, to_html, to_markdown
 from .exceptions import ParameterError
 from .geometry import NOMINAL_POSE, REGULAR_REGION, regular_region_poses
-from .maps import TorqueMap, static_torque_map
+from .maps import TorqueMap, dexterity_map, static_torque_map
 from .paper import PaperModel
 from .parameters import PaminsaParameters
-from .plots import ACTUATORS, default_vmax, efforts_figure, map_extrema, torque_map_figure
+from .plots import (
+    ACTUATORS,
+    default_vmax,
+    dexterity_map_figure,
+    efforts_figure,
+    map_extrema,
+    shaking_figure,
+    torque_map_figure,
+)
 from .report_note import MAP_TITLES, EngineSection, build_document, pct
 from .robot import Paminsa
 from .visualize import Viewer
@@ -49,6 +57,9 @@ CHECK_POSES, CHECK_SEED = 500, 1
 #: the Fig.-3 slice (rad, m) and the half-width of its central square, m
 MAP_THETA, MAP_Z, MAP_SQUARE = np.pi / 3, -0.3, 0.15
 REPLAY_DURATION, REPLAY_DT = 2.0, 1e-3  # s
+#: the dexterity maps' slices (θ rad, z m), their largest resolution, and the GCI's draws and seed
+DEXTERITY_SLICES = ((0.0, MAP_Z), (MAP_THETA, MAP_Z))
+DEXTERITY_RESOLUTION, GCI_SAMPLES, GCI_SEED = 150, 20000, 0
 
 
 def _rel(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -196,7 +207,8 @@ def run_report(params: PaminsaParameters | None = None, out: str | Path = "repor
         Optional engines to run (keys of :data:`ENGINES`); default: every one installed.
 
     Files: ``report.md``, ``report.html`` (self-contained), ``report.json``, ``fig3_*.png``,
-    ``fig6_7_dynamics.png``, ``animation.html`` and each engine's figure.
+    ``fig6_7_dynamics.png``, ``shaking.png``, ``dexterity_map.png``, ``animation.html`` and each
+    engine's figure.
     """
     params = params or PaminsaParameters.paper()
     if params_source is None:
@@ -244,8 +256,56 @@ def _map_numbers(tmap: TorqueMap) -> dict:
     }  # fmt: skip
 
 
+def _shaking_numbers(peaks: wrench.ShakingPeaks, mass: float) -> dict:
+    return {
+        "moving_mass_kg": mass,
+        "peak_horizontal_force_N": peaks.horizontal_force,
+        "peak_horizontal_component_N": float(peaks.component_peaks[:2].max()),
+        "peak_vertical_force_N": peaks.vertical_force,
+        "peak_moment_Nm": peaks.moment,
+        "peak_vertical_moment_Nm": peaks.vertical_moment,
+        "peak_components": peaks.component_peaks.tolist(),
+        "peak_times_s": dict(peaks.times),
+    }
+
+
+def _machine_at_work(machines: dict, folder: Path, map_resolution: int) -> tuple[dict, dict]:
+    """The shaking wrench of every machine along its paper-like trajectory, the dexterity maps
+    and the GCI of the first: ``(numbers, files)``."""
+    out: dict = {"shaking": {}}
+    curves, arrival = {}, 0.0
+    for label, machine in machines.items():
+        traj = trajectory.paper_like(machine.params)
+        peaks = wrench.peak_shaking(machine, traj)
+        out["shaking"][label] = _shaking_numbers(peaks, machine.total_mass)
+        curves[f"{MAP_TITLES[label]}, {machine.total_mass:.4g} kg"] = (peaks.t, peaks.wrench)
+        arrival = traj.duration
+    files = {"shaking": "shaking.png"}
+    shaking_figure(curves, "Shaking wrench on the base along the paper-like trajectory", folder / files["shaking"],
+                   arrival=arrival)
+    robot = next(iter(machines.values()))
+    L = dexterity.characteristic_length(robot.params)
+    L_iso, pose_iso = dexterity.isotropic_length(robot)
+    gci = dexterity.global_conditioning_index(robot, GCI_SAMPLES, GCI_SEED)
+    res = min(map_resolution, DEXTERITY_RESOLUTION)
+    dmaps = [dexterity_map(theta, z, resolution=res, robot=robot) for theta, z in DEXTERITY_SLICES]
+    out["dexterity"] = {
+        "length_m": L, "isotropic_length_m": L_iso, "isotropic_pose": pose_iso.tolist(),
+        "gci": gci.value, "gci_standard_error": gci.standard_error, "gci_samples": gci.samples,
+        "gci_seed": gci.seed, "map_resolution": res,
+        "maps": [{"theta_rad": m.theta, "z_m": m.z, "min": m.extrema()[0], "max": m.extrema()[1],
+                  "valid_fraction": float(m.valid.mean())} for m in dmaps],
+    }  # fmt: skip
+    files["dexterity_map"] = "dexterity_map.png"
+    dexterity_map_figure(dmaps, f"Dexterity κ⁻¹ of the actuation Jacobian, L = R_pl = {L:g} m",
+                         folder / files["dexterity_map"],
+                         note="κ⁻¹ does not depend on z (the horizontal block does not, the carriage's is 1/k).")
+    return out, files
+
+
 def _write(params, params_source, folder: Path, map_resolution, progress, engines) -> dict:
-    steps = ["model", "statics", "balancing", "maps", "dynamics", "engines", "replay", "animation", "report"]
+    steps = ["model", "statics", "balancing", "maps", "dynamics", "at work", "engines", "replay", "animation",
+             "report"]
     bar = tqdm(steps, desc="paminsa report", disable=not progress)
     n: dict = {"params_source": params_source, "parameters": params.to_dict(),
                "map_resolution": map_resolution,
@@ -339,6 +399,11 @@ def _write(params, params_source, folder: Path, map_resolution, progress, engine
         "rel_diff_paper_printed": float(_rel(tau_pp, tau_id).max()),
         "rel_diff_paper_printed_per_actuator": _rel(tau_pp, tau_id).tolist(),
     }  # fmt: skip
+    bar.update()
+
+    bar.set_postfix_str("at work")
+    n["machine_at_work"], at_work_files = _machine_at_work(machines, folder, map_resolution)
+    files.update(at_work_files)
     bar.update()
 
     bar.set_postfix_str("engines")

@@ -310,6 +310,72 @@ def _dynamics_blocks(n: dict, sections: dict) -> list[Block]:
     ]  # fmt: skip
 
 
+def _machine_at_work_blocks(n: dict) -> list[Block]:
+    w, dx = n["machine_at_work"]["shaking"], n["machine_at_work"]["dexterity"]
+    rows: list[tuple[str, ...]] = [
+        (MAP_TITLES[label], fmt(s["moving_mass_kg"], 5), f"{s['peak_horizontal_force_N']:.3g}",
+         f"{s['peak_horizontal_component_N']:.3g}", f"{s['peak_vertical_force_N']:.3g}",
+         f"{s['peak_moment_Nm']:.3g}", f"{s['peak_vertical_moment_Nm']:.3g}") for label, s in w.items()]
+    blocks: list[Block] = [
+        Heading("The machine at work"),
+        Paragraph(
+            "**Base wrench**: the force F (N) and the moment M_O (N·m, about the base origin O) that the "
+            "moving machine exerts on its base, world axes: F = M g − dP/dt, M_O = c × M g − dH_O/dt, with M "
+            "the moving mass, c its centre of mass, P its linear momentum and H_O its angular momentum about "
+            "O (the closure forces and the motors' torques are internal and cancel). At rest it is the "
+            "weight. **Shaking wrench**: its dynamic part, (−dP/dt, −dH_O/dt) — what dynamic balancing sets "
+            "out to cancel. Computed along the paper-like trajectory (every 1-kHz sample) from Pinocchio's "
+            "centroidal momentum; checked against MuJoCo's reactions and finite differences of the momentum "
+            "(tests)."
+        ),
+        Table(("machine", "moving mass [kg]", "peak |(F_x, F_y)| [N]", "peak max(|F_x|, |F_y|) [N]",
+               "peak |F_z| [N]", "peak |M_O| [N·m]", "peak |M_z| [N·m]"), rows,
+              caption="Peaks of the shaking wrench along the paper-like trajectory. The horizontal force is "
+                      "given as a magnitude and as its largest single component."),
+    ]  # fmt: skip
+    labels = list(w)
+    if len(labels) == 2:
+        a, b = w[labels[0]], w[labels[1]]
+        blocks.append(Paragraph(
+            f"{MAP_TITLES[labels[1]].capitalize()} vs {MAP_TITLES[labels[0]]}: the peak horizontal shaking "
+            f"force goes from {a['peak_horizontal_force_N']:.3g} to {b['peak_horizontal_force_N']:.3g} N "
+            f"({b['peak_horizontal_force_N'] / a['peak_horizontal_force_N']:.2f}×), the vertical from "
+            f"{a['peak_vertical_force_N']:.3g} to {b['peak_vertical_force_N']:.3g} N "
+            f"({b['peak_vertical_force_N'] / a['peak_vertical_force_N']:.2f}×), the moment from "
+            f"{a['peak_moment_Nm']:.3g} to {b['peak_moment_Nm']:.3g} N·m "
+            f"({b['peak_moment_Nm'] / a['peak_moment_Nm']:.2f}×): static balancing moves the legs' centre of "
+            "mass, and with it the momentum."
+        ))
+    blocks.append(Figure("shaking.png", "The shaking wrench along the paper-like trajectory: the horizontal "
+                         "force |(F_x, F_y)| and the vertical force F_z (N), the moment |M_O| about the base "
+                         "origin (N·m); the dotted line is the arrival.", alt="shaking wrench"))
+    maps = dx["maps"]
+    iso = dx["isotropic_pose"]
+    blocks += [
+        Paragraph(
+            "**Dexterity** κ⁻¹ = σ_min/σ_max of the dimensionless actuation Jacobian J_L = diag(1, 1, 1, 1/L) "
+            "· ∂(θ1, θ2, θ3, Z)/∂(x, y, θ, z) · diag(L, L, 1, L): 1 where the machine is isotropic, 0 at a "
+            f"singularity. **Characteristic length** L = R_pl = {dx['length_m']:g} m, the platform radius: "
+            "a turn θ̇ moves the legs' attachment points at R_pl θ̇, so every column of J_L moves them alike. "
+            f"Angeles' characteristic length (the L for which the machine is isotropic somewhere) is "
+            f"{dx['isotropic_length_m']:.4g} m, reached at x = y = 0, θ = ±{_degrees(iso[2])} (any z)."
+        ),
+        Paragraph(
+            f"**Global conditioning index** GCI = mean κ⁻¹ over the regular test region ({REGION_TEXT}, "
+            f"nominal working mode): **{dx['gci']:.4f}** ± {dx['gci_standard_error']:.1g} (standard error; "
+            f"{dx['gci_samples']} uniform draws, seed {dx['gci_seed']}). The masses do not enter it: a "
+            "counterweighted machine has the same dexterity."
+        ),
+        Figure("dexterity_map.png",
+               "Dexterity κ⁻¹ over the workspace inside the black boundary (the torque maps' grid, "
+               f"{dx['map_resolution']} × {dx['map_resolution']} points), "
+               + "; ".join(f"θ = {_degrees(m['theta_rad'])}, z = {m['z_m']:g} m: min {m['min']:.3g}, max "
+                           f"{m['max']:.3g}" for m in maps) + ". It collapses at the type-II singularity curve.",
+               alt="dexterity maps"),
+    ]  # fmt: skip
+    return blocks
+
+
 def build_document(n: dict, params: PaminsaParameters, sections: dict) -> Document:
     m = n["model"]
     doc = Document("PAMINSA report")
@@ -342,6 +408,7 @@ def build_document(n: dict, params: PaminsaParameters, sections: dict) -> Docume
                   "independent; **mobility** = nv − independent rows, the machine's degrees of freedom; "
                   "**total mass** of the model's bodies."),
         *_statics_blocks(n), *_balancing_blocks(n, params), *_maps_blocks(n), *_dynamics_blocks(n, sections),
+        *_machine_at_work_blocks(n),
     )  # fmt: skip
     for title, module, s in sections.values():
         if isinstance(s, EngineSection):

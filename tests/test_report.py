@@ -48,7 +48,7 @@ def _engines() -> int:
 def test_files(report):
     out, numbers = report
     promised = ["report.md", "report.html", "report.json", "fig3_as_given.png", "fig3_balanced.png",
-                "fig6_7_dynamics.png", "animation.html"]
+                "fig6_7_dynamics.png", "shaking.png", "dexterity_map.png", "animation.html"]
     for engine in ("mujoco", "exudyn"):
         if _has(engine):
             promised.append(f"{engine}_validation.png")
@@ -137,6 +137,41 @@ def test_every_maximum_states_its_region(report, robot):
     bound = m["colour_bound_Nm"]
     assert f"Colour scale ±{bound:.3g} N·m (the 90th percentile of |τ_st| over the map), clipped" in md
     assert "min, max of M1: " + ", ".join(f"{x:.4g}" for x in map_extrema(tmap)[0]) + " N·m" in md
+
+
+def test_machine_at_work_equals_the_api(report, robot, params):
+    """The section's shaking peaks and dexterity numbers are the API's, and the note prints them."""
+    out, n = report
+    md = (out / "report.md").read_text()
+    assert "## The machine at work" in md
+    w = n["machine_at_work"]["shaking"]
+    assert set(w) == {"as_given", "balanced"}
+    for label, p in (("as_given", params), ("balanced", pp.balance(params, "joint7"))):
+        machine = pp.Paminsa(p)
+        peaks = pp.wrench.peak_shaking(machine, pp.trajectory.paper_like(p))
+        s = w[label]
+        assert s["peak_horizontal_force_N"] == peaks.horizontal_force
+        assert s["peak_vertical_force_N"] == peaks.vertical_force
+        assert s["peak_moment_Nm"] == peaks.moment and s["peak_vertical_moment_Nm"] == peaks.vertical_moment
+        assert s["peak_horizontal_component_N"] == peaks.component_peaks[:2].max()
+        assert s["moving_mass_kg"] == machine.total_mass
+        (row,) = _table_rows(md, report_module.MAP_TITLES[label])
+        assert row[2:] == [f"{x:.3g}" for x in (peaks.horizontal_force, peaks.component_peaks[:2].max(),
+                                                  peaks.vertical_force, peaks.moment, peaks.vertical_moment)]
+    # the issue's probe: 1.95 N and 0.78 N (the larger horizontal component)
+    assert round(w["as_given"]["peak_horizontal_component_N"], 2) == 1.95
+    assert round(w["balanced"]["peak_horizontal_component_N"], 2) == 0.78
+    dx = n["machine_at_work"]["dexterity"]
+    gci = pp.dexterity.global_conditioning_index(robot, dx["gci_samples"], dx["gci_seed"])
+    assert dx["gci"] == gci.value and dx["gci_standard_error"] == gci.standard_error
+    assert f"**{gci.value:.4f}** ± {gci.standard_error:.1g}" in md
+    assert dx["length_m"] == robot.params.R_pl
+    assert dx["isotropic_length_m"] == pp.dexterity.isotropic_length(robot)[0]
+    res = dx["map_resolution"]
+    for m in dx["maps"]:
+        dmap = pp.dexterity_map(m["theta_rad"], m["z_m"], resolution=res, robot=robot)
+        assert (m["min"], m["max"]) == dmap.extrema()
+        assert f"min {m['min']:.3g}, max {m['max']:.3g}" in md
 
 
 def test_map_figure_marks_its_overflow(robot):
