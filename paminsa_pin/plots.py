@@ -169,7 +169,8 @@ def _finish(fig: Figure, path):
 
 
 def dexterity_map_figure(dmap, title: str = "", path=None, note: str = ""):
-    """κ⁻¹ over one map or side by side over several (colour scale [0, 1]), the workspace boundary drawn.
+    """κ⁻¹ over one map or side by side over several, the workspace boundary drawn; one colour
+    scale [0, v], v the maps' largest κ⁻¹ rounded up to a tenth (1 is isotropy).
 
     Parameters
     ----------
@@ -188,12 +189,14 @@ def dexterity_map_figure(dmap, title: str = "", path=None, note: str = ""):
         The figure, or the written PNG's path when ``path`` is given.
     """
     dmaps: list[DexterityMap] = [dmap] if isinstance(dmap, DexterityMap) else list(dmap)
+    top = max((m.extrema()[1] for m in dmaps if m.valid.any()), default=1.0)
+    vmax = min(1.0, float(np.ceil(10 * top) / 10))  # the scale [0, vmax]: the maps' maximum rounded up to 0.1
     fig = Figure(figsize=(1.0 + 5.6 * len(dmaps), 5.6), layout="constrained")
     axes = np.atleast_1d(fig.subplots(1, len(dmaps)))
     images = []
     for ax, m in zip(axes, dmaps):
         extent = (m.x[0], m.x[-1], m.y[0], m.y[-1])
-        images.append(ax.imshow(m.kappa, origin="lower", extent=extent, cmap="viridis", vmin=0.0, vmax=1.0))
+        images.append(ax.imshow(m.kappa, origin="lower", extent=extent, cmap="viridis", vmin=0.0, vmax=vmax))
         if m.valid.any():
             ax.contour(m.x, m.y, m.valid.astype(float), levels=[0.5], colors="k", linewidths=1.2)
         lo, hi = m.extrema()
@@ -228,7 +231,8 @@ def shaking_figure(curves: dict, title: str = "", path=None, *, arrival: float |
     matplotlib.figure.Figure or Path
         The figure, or the written PNG's path when ``path`` is given.
     """
-    fig = Figure(figsize=(16, 4.6), layout="constrained")
+    fig = Figure(figsize=(16, 4.6))  # a fixed layout: the constrained one costs more than the plot
+    fig.subplots_adjust(left=0.05, right=0.99, bottom=0.12, top=0.86, wspace=0.22)
     axes = fig.subplots(1, 3, sharex=True)
     panels = (("horizontal shaking force |(F_x, F_y)|", "N", lambda w: np.hypot(w[:, 0], w[:, 1])),
               ("vertical shaking force F_z", "N", lambda w: w[:, 2]),

@@ -59,7 +59,7 @@ MAP_THETA, MAP_Z, MAP_SQUARE = np.pi / 3, -0.3, 0.15
 REPLAY_DURATION, REPLAY_DT = 2.0, 1e-3  # s
 #: the dexterity maps' slices (θ rad, z m), their largest resolution, and the GCI's draws and seed
 DEXTERITY_SLICES = ((0.0, MAP_Z), (MAP_THETA, MAP_Z))
-DEXTERITY_RESOLUTION, GCI_SAMPLES, GCI_SEED = 150, 20000, 0
+DEXTERITY_RESOLUTION, GCI_SAMPLES, GCI_SEED = 100, 10000, 0
 
 
 def _rel(a: np.ndarray, b: np.ndarray) -> np.ndarray:
