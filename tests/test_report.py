@@ -263,7 +263,7 @@ def test_html_renders_in_chromium(report, chromium, tmp_path):
     assert m, f"the page did not render (exit {proc.returncode}): {proc.stderr[-2000:]}"
     result = json.loads(m.group(1).replace("&quot;", '"').replace("&amp;", "&"))
     assert result["h1"] == "PAMINSA report"
-    assert len(result["imgs"]) == page.count("<img ") == 3 + _engines()
+    assert len(result["imgs"]) == page.count("<img ") == 5 + _engines()  # fig3 ×2, fig6_7, shaking, dexterity
     assert all(done and width > 200 for done, width in result["imgs"]), result["imgs"]
     assert result["control"] == 0  # a broken image is detected
     assert result["frames"] == ["animation.html"] and result["errors"] == []
