@@ -38,6 +38,7 @@ from .dynamics import reduced_mass_matrix
 from .exceptions import PaminsaError
 from .geometry import actuation_rates, check_legs, kernel_parameters, wrap
 from .kinematics import platform_pose, tree_configurations
+from .statics import Payload, loaded_model
 
 if TYPE_CHECKING:
     from .model import PaminsaModel, Workspace
@@ -120,8 +121,11 @@ class _PoseDynamics:
 class _KKTDynamics:
     """Right-hand side of the constrained equations of motion, with reusable buffers."""
 
-    def __init__(self, robot: PaminsaModel, baumgarte: tuple[float, float] | None, ws: Workspace):
+    def __init__(self, robot: PaminsaModel, baumgarte: tuple[float, float] | None, ws: Workspace,
+                 payload: Payload | None = None):
         self.robot, self.ws = robot, ws
+        self.model = loaded_model(robot, payload)  # the tree, with the payload's body on the platform
+        self._wrench = None if payload is None or payload.wrench is None else np.asarray(payload.wrench, float)
         self.kp, self.kd = (0.0, 0.0) if baumgarte is None else baumgarte
         self._pairs = [(cm.calc, cd) for cm, cd in zip(robot.constraint_models, ws.constraint_datas)]
         self._drift = np.zeros((len(self._pairs), 3))  # γ of every point closure, m/s²
@@ -135,7 +139,7 @@ class _KKTDynamics:
         One ``computeAllTerms`` serves the closures (its kinematics and Jacobians are those the
         anchors need) and the KKT solve of ``forwardDynamics``.
         """
-        robot, m, d, drift, ws = self.robot, self.robot.model, self.ws.data, self._drift, self.ws
+        robot, m, d, drift, ws = self.robot, self.model, self.ws.data, self._drift, self.ws
         pin.computeAllTerms(m, d, q, v)
         for j, (calc, cd) in enumerate(self._pairs):
             calc(m, d, cd)
@@ -147,6 +151,9 @@ class _KKTDynamics:
             r = closures.stacked(self.ws, "constraint_position_error")[rows]
             gamma = gamma + self.kd * (J @ v) + self.kp * r
         self._tau[robot.actuated_v] = tau_a
+        if self._wrench is not None:  # the payload's wrench at the platform centre, world axes: Jᵀ w
+            self._tau[:] = pin.getFrameJacobian(m, d, robot.platform_frame, pin.LOCAL_WORLD_ALIGNED).T @ self._wrench
+            self._tau[robot.actuated_v] += tau_a
         return pin.forwardDynamics(m, d, self._tau, J, gamma, 0.0).copy()
 
     def last_state_report(self) -> tuple[float, float]:
@@ -294,6 +301,7 @@ def simulate(
     gains: tuple[float, float] = (1.0e4, 200.0),
     baumgarte: tuple[float, float] | None = None,
     integrator: str = "pose",
+    payload: Payload | None = None,
 ) -> SimulationResult:
     """Integrate the closed-loop dynamics with fixed-step RK4.
 
@@ -324,6 +332,11 @@ def simulate(
     integrator : {"pose", "kkt"}
         Equations of motion in the pose p with the tree rebuilt exactly at every stage
         (default), or the constraint-KKT system on the tree state (see the module).
+    payload : Payload, optional
+        A load on the platform, as in :func:`~paminsa_pin.dynamics.inverse_dynamics`: its rigid
+        body moves with the platform (in the mass matrix, the bias terms and the potential
+        energy) and its external wrench (N, N·m) acts at the platform centre; that wrench's work
+        is not in ``work``, so ``energy_error`` then also holds it.
 
     Returns
     -------
@@ -357,7 +370,7 @@ def simulate(
     table = _stage_table(efforts, grid) if hasattr(efforts, "at") else None
     ref = None if reference is None else reference_table(robot, reference, grid).reshape(-1, 8)
     run = _pose_run if integrator == "pose" else _kkt_run
-    return run(robot, ws, efforts, table, (q0, v0), grid, dt, ref, gains, baumgarte)
+    return run(robot, ws, efforts, table, (q0, v0), grid, dt, ref, gains, baumgarte, payload)
 
 
 def _pd_command(ref: np.ndarray, gains, q_a, q_a_dot) -> np.ndarray:
@@ -366,7 +379,8 @@ def _pd_command(ref: np.ndarray, gains, q_a, q_a_dot) -> np.ndarray:
     return gains[0] * (ref[:4] - q_a) + gains[1] * (ref[4:] - q_a_dot)
 
 
-def _pose_run(robot, ws, efforts, table, initial_state, grid, dt, ref, gains, _) -> SimulationResult:
+def _pose_run(robot, ws, efforts, table, initial_state, grid, dt, ref, gains, _, payload=None
+              ) -> SimulationResult:
     q0, v0 = initial_state
     dyn = _PoseDynamics(robot, ws)
     act = robot.actuated_v
@@ -388,7 +402,8 @@ def _pose_run(robot, ws, efforts, table, initial_state, grid, dt, ref, gains, _)
     M = grid.shape[0]
     out_q, out_v, out_tau = np.empty((M, robot.nq)), np.empty((M, robot.nv)), np.empty((M, 4))
     V, T, work = np.empty(M), np.empty(M), np.empty(M)
-    m, d, world = robot.model, ws.data, pin.Convention.WORLD
+    m, d, world = loaded_model(robot, payload), ws.data, pin.Convention.WORLD
+    wrench = None if payload is None or payload.wrench is None else _pose_wrench(payload)
     crba, rnea, potential, stage_fn = pin.crba, pin.rnea, pin.computePotentialEnergy, _pose_kernel.pose_stage
     model, buf, q, v, a0, y, rec = dyn.model, dyn.work, dyn.q, dyn.v, dyn.a0, dyn.y, dyn.rec
     # the drive table, row 3 n + column for step n's stage: τ_ff, then the reference (tracking mode)
@@ -410,10 +425,14 @@ def _pose_run(robot, ws, efforts, table, initial_state, grid, dt, ref, gains, _)
             if stage == 0 or stage == 4:  # the recorded state: the WORLD convention also places the bodies
                 Mq = crba(m, d, q, world)
                 V[n] = potential(m, d)
-                status = stage_fn(model, Mq, rnea(m, d, q, v, a0), drive, i, stage, dt, buf)
-                out_tau[n], T[n] = rec[:4], rec[4]
             else:
-                status = stage_fn(model, crba(m, d, q), rnea(m, d, q, v, a0), drive, i, stage, dt, buf)
+                Mq = crba(m, d, q)
+            h = rnea(m, d, q, v, a0)
+            if wrench is not None:
+                h = h - _wrench_tree_efforts(robot, dyn.grad, wrench)
+            status = stage_fn(model, Mq, h, drive, i, stage, dt, buf)
+            if stage == 0 or stage == 4:
+                out_tau[n], T[n] = rec[:4], rec[4]
             if status & _STOP:
                 dyn.check(status, times[3 * n + _NEXT_COLUMN[stage]])
     return _result(robot, grid, out_q, out_v, out_tau, None, T + V, work)
@@ -444,9 +463,27 @@ def _rk4(rhs, y, grid: np.ndarray, dt: float, record) -> None:
             raise FloatingPointError(f"simulation diverged at t = {grid[n, 2]:.6g} s")
 
 
-def _kkt_run(robot, ws, efforts, table, initial_state, grid, dt, ref, gains, baumgarte) -> SimulationResult:
+def _pose_wrench(payload: Payload) -> np.ndarray:
+    """The generalized force Q_p (4,) of the payload's wrench in the pose coordinates (x, y, θ, z):
+    (f_x, f_y, m_z, f_z) in N, N, N·m, N (its virtual work f · δc + m_z δθ at the platform centre c;
+    the platform does not tilt)."""
+    w = np.asarray(payload.wrench, dtype=float)
+    return np.array([w[0], w[1], w[5], w[2]])
+
+
+def _wrench_tree_efforts(robot: PaminsaModel, grad: np.ndarray, wrench_p: np.ndarray) -> np.ndarray:
+    """A tree effort b (nv,) with Kᵀ b = Q_p (the pose force ``wrench_p``, :func:`_pose_wrench`) at
+    the stage whose source gradients are ``grad`` (14, 4): on the actuated joints, J_a⁻ᵀ Q_p
+    (K's actuated rows are J_a), zero elsewhere (N·m, N)."""
+    b = np.zeros(robot.nv)
+    b[robot.actuated_v] = np.linalg.solve(grad[list(_kernel.ACTUATED_SOURCES)].T, wrench_p)
+    return b
+
+
+def _kkt_run(robot, ws, efforts, table, initial_state, grid, dt, ref, gains, baumgarte, payload=None
+             ) -> SimulationResult:
     q0, v0 = initial_state
-    dyn = _KKTDynamics(robot, baumgarte, ws)
+    dyn = _KKTDynamics(robot, baumgarte, ws, payload)
     act, nq = robot.actuated_v, robot.nq
     M = grid.shape[0]
     Y, out_tau = np.empty((M, 2 * nq + 1)), np.empty((M, 4))
@@ -463,7 +500,7 @@ def _kkt_run(robot, ws, efforts, table, initial_state, grid, dt, ref, gains, bau
         tau = _check_efforts(table[n, column] if table is not None else efforts(t, (q, v)), t)
         if ref is not None:
             command = _pd_command(ref[3 * n + column], gains, q[act], v[act])
-            tau = tau + reduced_mass_matrix(robot, q, ws) @ command
+            tau = tau + reduced_mass_matrix(robot, q, ws, model=dyn.model) @ command
         out = deriv.copy()
         out[:nq], out[nq:-1], out[-1] = v, dyn.acceleration(q, v, tau, rows[0]), tau @ v.take(act)
         if stage in (0, 4):
