@@ -8,11 +8,12 @@ Arakelian, Guégan, Briot, "Static and dynamic analysis of the PAMINSA", ASME ID
     robot.static_torques([0.05, -0.03, 1.047, -0.3])
 """
 
-from . import paper, trajectory
+from . import cycle, paper, trajectory
 from ._version import __version__
 from .balancing import balance
 from .exceptions import (
     ConvergenceError,
+    InfeasibleTaskError,
     PaminsaError,
     ParameterError,
     SingularityError,
@@ -20,6 +21,7 @@ from .exceptions import (
     WorkspaceError,
 )
 from .geometry import NOMINAL_POSE
+from .limits import ActuatorLimits
 from .maps import TorqueMap, static_torque_map
 from .parameters import Counterweight, PaminsaParameters
 from .robot import Paminsa, load
@@ -28,8 +30,10 @@ from .statics import Payload
 
 __all__ = [
     "NOMINAL_POSE",
+    "ActuatorLimits",
     "ConvergenceError",
     "Counterweight",
+    "InfeasibleTaskError",
     "Paminsa",
     "PaminsaError",
     "PaminsaParameters",
@@ -42,6 +46,7 @@ __all__ = [
     "WorkspaceError",
     "__version__",
     "balance",
+    "cycle",
     "load",
     "paper",
     "simulate",

@@ -238,6 +238,29 @@ _POSE_METAVAR = ("X", "Y", "THETA", "Z")
 _POSE_HELP = "platform pose x y theta z (m, m, rad, m; units accepted: 60deg, -300mm; a bare angle is ≤ 2π)"
 
 
+def cmd_cycle(args):
+    from .cycle import adept_cycle_time  # heavy (toppra): imported when the command runs
+    from .limits import ActuatorLimits
+
+    params = _params(args)
+    limits = ActuatorLimits.from_toml(args.params, default=ActuatorLimits.default()) if args.params \
+        else ActuatorLimits.default()
+    payload = Payload(mass=args.payload_mass) if args.payload_mass else None
+    result = adept_cycle_time(Paminsa(params), limits, payload, method=args.method, dwell=args.dwell)
+    data = result.summary()
+    actuator, kind = result.binding
+    units = {"duration": "s", "move_duration": "s", "dwell": "s", "picks_per_minute": "1/min",
+             "payload_mass": "kg", "peak_effort": EFFORT_UNITS, "peak_speed": ["rad/s", "rad/s", "rad/s", "m/s"],
+             "limits": {"effort": EFFORT_UNITS, "speed": ["rad/s", "rad/s", "rad/s", "m/s"]}}
+    _emit(args, data, units,
+          f"Adept cycle ({args.method}, payload {data['payload_mass']:g} kg, dwell {args.dwell:g} s): "
+          f"{result.duration:.4f} s, {result.picks_per_minute:.1f} picks/min\n"
+          f"one move: {result.move_duration:.4f} s; binding limit: {kind} of {actuator}\n"
+          f"peak |effort| (M1, M2, M3 [N·m], M4 [N]) = {_vec(result.peak_effort)}"
+          f" of limits {_vec(limits.effort)}\n"
+          f"peak |speed| (M1, M2, M3 [rad/s], M4 [m/s]) = {_vec(result.peak_speed)} of limits {_vec(limits.speed)}")
+
+
 def params_option() -> argparse.ArgumentParser:
     """The parent parser of ``--params FILE.toml`` (every subcommand): ``add_parser(parents=[...])``."""
     parent = _Parser(add_help=False)
@@ -311,6 +334,18 @@ def add_dynamics(sub):
     p.set_defaults(func=cmd_dynamics)
 
 
+def add_cycle(sub):
+    p = sub.add_parser("cycle", parents=[params_option(), json_option()],
+                       help="Adept cycle time under the actuator limits (the file's [limits] or the default)")
+    p.add_argument("--payload-mass", metavar="KG", type=nonnegative("kg"), default=0.0,
+                   help="payload point mass at the platform centre, kg (carried both ways)")
+    p.add_argument("--method", choices=("time_optimal", "scaled"), default="time_optimal",
+                   help="time_optimal (TOPP-RA, default) or scaled (the smooth quintic law stretched)")
+    p.add_argument("--dwell", metavar="S", type=nonnegative("s"), default=0.0,
+                   help="rest at the pick and at the place point, s each")
+    p.set_defaults(func=cmd_cycle)
+
+
 def add_view(sub):
     p = sub.add_parser("view", parents=[params_option()], help="meshcat viewer: serves until Ctrl-C")
     what = p.add_mutually_exclusive_group()
@@ -341,8 +376,8 @@ def add_mjcf(sub):
 
 
 #: one function per subcommand, ``add(subparsers)``, in the order of ``paminsa --help``
-SUBCOMMANDS = [add_report, add_ik, add_statics, add_balance, add_dynamics, add_view, add_urdf, add_mjcf,
-               add_study]
+SUBCOMMANDS = [add_report, add_ik, add_statics, add_balance, add_dynamics, add_cycle, add_view, add_urdf,
+               add_mjcf, add_study]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -73,3 +73,25 @@ class WorkingModeError(SingularityError):
 
 class ConvergenceError(PaminsaError, RuntimeError):
     """An iterative solver (forward geometry) did not converge."""
+
+
+class InfeasibleTaskError(PaminsaError, ValueError):
+    """A task the actuators cannot do within their limits, or a timing solver that found no
+    solution (the message says which actuator, which quantity and by how much).
+
+    Attributes
+    ----------
+    actuator : str or None
+        ``"M1"`` … ``"M4"``, when one actuator is to blame.
+    quantity : str or None
+        ``"effort"`` or ``"speed"``.
+    margin : float or None
+        Limit minus need (negative: short by that much), N·m or N (rad/s or m/s).
+    """
+
+    def __init__(self, message: str, *, actuator: str | None = None, quantity: str | None = None,
+                 margin: float | None = None):
+        super().__init__(message)
+        self.actuator = actuator
+        self.quantity = quantity
+        self.margin = margin

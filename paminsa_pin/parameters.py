@@ -216,7 +216,8 @@ class PaminsaParameters:
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> PaminsaParameters:
         """Inverse of :meth:`to_dict`; unknown keys and contradicting derived lengths are errors."""
-        known_sections = {"geometry", "masses", "inertias", "gravity", "counterweights"}
+        # [limits] holds the actuator limits of the same file (ActuatorLimits.from_toml), not parameters
+        known_sections = {"geometry", "masses", "inertias", "gravity", "counterweights", "limits"}
         unknown = set(data) - known_sections
         if unknown:
             raise ParameterError(f"unknown TOML section(s) {sorted(unknown)}; known: {sorted(known_sections)}")

@@ -29,6 +29,8 @@ so its rotation, if any, is then fast.) The angular acceleration is not limited 
 :func:`paper_like` is the paper-like one-segment test motion (the paper's Appendix-5 trajectory
 survives only as figures); :func:`through` chains segments through waypoints, with optional
 dwells; :func:`load_waypoints` reads waypoints from a CSV or TOML file (for ``--trajectory``).
+:func:`adept_cycle` and :func:`path_through` (from :mod:`paminsa_pin.paths`) are geometric paths
+without a timing: :mod:`paminsa_pin.cycle` times them under the actuator limits.
 """
 
 from __future__ import annotations
@@ -45,16 +47,20 @@ from ._arrays import as_single
 from .exceptions import SingularityError, WorkingModeError, WorkspaceError
 from .geometry import actuation_rates, check_nominal
 from .parameters import PaminsaParameters
+from .paths import GeometricPath, adept_cycle, path_through  # the geometric task paths, timed by paminsa_pin.cycle
 
 __all__ = [
     "DEFAULT_END",
     "DEFAULT_START",
     "S_DDOT_MAX",
     "TAU_PEAK",
+    "GeometricPath",
     "Segment",
     "Trajectory",
+    "adept_cycle",
     "load_waypoints",
     "paper_like",
+    "path_through",
     "quintic",
     "through",
 ]
