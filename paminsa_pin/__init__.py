@@ -8,7 +8,7 @@ Arakelian, Guégan, Briot, "Static and dynamic analysis of the PAMINSA", ASME ID
     robot.static_torques([0.05, -0.03, 1.047, -0.3])
 """
 
-from . import cycle, paper, trajectory
+from . import cycle, dexterity, paper, trajectory, wrench
 from ._version import __version__
 from .balancing import balance
 from .exceptions import (
@@ -22,7 +22,7 @@ from .exceptions import (
 )
 from .geometry import NOMINAL_POSE
 from .limits import ActuatorLimits
-from .maps import TorqueMap, static_torque_map
+from .maps import DexterityMap, TorqueMap, dexterity_map, static_torque_map
 from .parameters import Counterweight, PaminsaParameters
 from .robot import Paminsa, load
 from .simulation import SimulationResult, simulate
@@ -33,6 +33,7 @@ __all__ = [
     "ActuatorLimits",
     "ConvergenceError",
     "Counterweight",
+    "DexterityMap",
     "InfeasibleTaskError",
     "Paminsa",
     "PaminsaError",
@@ -47,9 +48,12 @@ __all__ = [
     "__version__",
     "balance",
     "cycle",
+    "dexterity",
+    "dexterity_map",
     "load",
     "paper",
     "simulate",
     "static_torque_map",
     "trajectory",
+    "wrench",
 ]

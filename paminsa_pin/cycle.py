@@ -70,9 +70,7 @@ _UNITS = {"effort": ("N·m", "N·m", "N·m", "N"), "speed": ("rad/s", "rad/s", "
 # ---------------------------------------------------------------------------- the dynamics along a path
 def _inverse_dynamics(robot: Paminsa, pose, pose_dot, pose_ddot, payload: Payload | None) -> np.ndarray:
     """Batched closed-loop efforts (N, 4), with the payload carried by the platform (if any)."""
-    if payload is None:
-        return robot.inverse_dynamics(pose, pose_dot, pose_ddot)
-    return robot.inverse_dynamics(pose, pose_dot, pose_ddot, payload=payload)  # type: ignore[call-arg]
+    return robot.inverse_dynamics(pose, pose_dot, pose_ddot, payload=payload)
 
 
 @dataclass(frozen=True)

@@ -357,6 +357,19 @@ def test_a_task_the_motors_cannot_hold_is_refused(robot):
         cycle.adept_cycle_time(robot, LIMITS, z=-1.2)
 
 
+def test_payload_slows_the_cycle_and_too_heavy_a_one_is_refused(robot, adept, optimal):
+    light = cycle.adept_cycle_time(robot, LIMITS, pp.Payload(mass=1.0))
+    heavy = cycle.adept_cycle_time(robot, LIMITS, pp.Payload(mass=2.0, inertia=(1e-3, 1e-3, 2e-3)))
+    assert 2 * optimal.duration < light.duration < heavy.duration
+    # the payload's efforts along its own trajectory: what the inverse dynamics with it gives
+    t = np.linspace(0.0, light.there.duration, 400)
+    tau = robot.inverse_dynamics(*light.there.at(t), payload=pp.Payload(mass=1.0))
+    assert np.all(np.abs(tau) <= 1.01 * LIMITS.effort_array) and np.abs(tau).max(axis=0)[2] > 0.99 * 75.0
+    with pytest.raises(InfeasibleTaskError, match=r"M4 cannot even hold .* beyond its limit 900 N") as exc:
+        cycle.adept_cycle_time(robot, LIMITS, pp.Payload(mass=100.0))
+    assert exc.value.actuator == "M4" and exc.value.margin == pytest.approx(900.0 - 240.0 - 981.0, abs=2.0)
+
+
 def test_bad_cycle_arguments(robot, adept):
     with pytest.raises(ValueError, match="method must be one of"):
         cycle.adept_cycle_time(robot, LIMITS, method="fast")
