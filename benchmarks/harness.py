@@ -523,8 +523,26 @@ def bench_memory(c: Context) -> list[dict]:
                  None, **extra)]
 
 
+def bench_cycle(c: Context) -> list[dict]:
+    """The Adept cycle timed under the default limits: TOPP-RA's solve with its coefficients and
+    its check (the whole pp.cycle.adept_cycle_time), and the scaled law as context."""
+    from paminsa_pin.cycle import adept_cycle_time
+    from paminsa_pin.limits import ActuatorLimits
+
+    r, lim = c.robot, ActuatorLimits.default()
+    res = adept_cycle_time(r, lim)
+    t = median_time(lambda: adept_cycle_time(r, lim), repeat=c.rep)
+    ts = median_time(lambda: adept_cycle_time(r, lim, method="scaled"), repeat=c.rep)
+    grid = int(res.there.grid.size)
+    return [item("Adept cycle, time-optimal solve (TOPP-RA, checked)", t * 1e3, "ms", t / c.rnea, "bare pin.rnea",
+                 "<= 3000", grid_points=grid, cycle_s=res.duration, margin=res.there.margin),
+            item("Adept cycle, scaled quintic law", ts * 1e3, "ms", ts / c.rnea, "bare pin.rnea", None,
+                 cycle_s=adept_cycle_time(r, lim, method="scaled").duration)]
+
+
 ITEMS = [
     ("inverse_dynamics", bench_inverse_dynamics),
+    ("cycle", bench_cycle),
     ("base_wrench", bench_base_wrench),
     ("statics", bench_statics),
     ("paper_model", bench_paper),

@@ -38,7 +38,7 @@ from .exceptions import InfeasibleTaskError
 from .geometry import actuation_rates
 from .limits import ACTUATORS, ActuatorLimits
 from .paths import GeometricPath, adept_cycle
-from .trajectory import Trajectory, quintic, sample_times
+from .trajectory import Trajectory, quintic
 
 if TYPE_CHECKING:
     from .robot import Paminsa
@@ -281,9 +281,14 @@ class PathTrajectory(Trajectory):
         velocity-dependent friction its efforts are the same at mirrored times (τ is even in
         the rates) and so are its speeds' magnitudes: it is feasible and optimal with it."""
         timing = _Reversed(self.timing)
+        flip = (self.duration - self.t[::-1], self.pose[::-1], -self.pose_dot[::-1], self.pose_ddot[::-1],
+                self.q_a[::-1], -self.q_a_dot[::-1], self.q_a_ddot[::-1])
+        extra = {k: None if v is None else v[::-1] for k, v in (("stage_ratio", self.stage_ratio),
+                                                               ("switch_stage", self.switch_stage))}
         return _build(self.path.reversed(), self.method, self.limits, self.payload, timing,
                       1.0 - self.grid[::-1], self.duration - self.grid_t[::-1], self.grid_sd[::-1],
-                      self.grid_effort[::-1], -self.grid_speed[::-1], self.check_ratio, self.margin, self.rate)
+                      self.grid_effort[::-1], -self.grid_speed[::-1], self.check_ratio, self.margin, samples=flip,
+                      **extra)
 
 
 class _Reversed:
@@ -297,23 +302,29 @@ class _Reversed:
 
 
 def _build(path, method, limits, payload, timing, grid, grid_t, grid_sd, grid_effort, grid_speed, check_ratio,
-           margin, rate=1000.0) -> PathTrajectory:
+           margin, rate=1000.0, *, samples=None, **extra) -> PathTrajectory:
+    """The PathTrajectory, its sample arrays at ``rate`` evaluated from ``timing`` (or given as
+    ``samples`` = (t, pose, pose_dot, pose_ddot, q_a, q_a_dot, q_a_ddot))."""
     duration = float(timing.duration)
-    t = sample_times(duration, rate)
-    s, sd, sdd = timing(t)
-    p, p1, p2 = path.evaluate(s)
-    pose, pose_dot, pose_ddot = p, p1 * sd[:, None], p2 * (sd**2)[:, None] + p1 * sdd[:, None]
-    q_a, q_a_dot, q_a_ddot = actuation_rates(path.params, pose, pose_dot, pose_ddot)
+    if samples is None:
+        n = max(1, math.ceil(duration * rate - 1e-9))
+        t = np.linspace(0.0, duration, n + 1)  # symmetric in time: the reversed motion flips them
+        s, sd, sdd = timing(t)
+        p, p1, p2 = path.evaluate(s)
+        pose, pose_dot, pose_ddot = p, p1 * sd[:, None], p2 * (sd**2)[:, None] + p1 * sdd[:, None]
+        samples = (t, pose, pose_dot, pose_ddot, *actuation_rates(path.params, pose, pose_dot, pose_ddot))
+    t, pose, pose_dot, pose_ddot, q_a, q_a_dot, q_a_ddot = samples
     ends = np.stack([path.start, path.end])
     ro = _readonly
     return PathTrajectory(
         t=ro(t), pose=ro(pose), pose_dot=ro(pose_dot), pose_ddot=ro(pose_ddot), q_a=ro(q_a),
-        q_a_dot=ro(q_a_dot), q_a_ddot=ro(q_a_ddot), duration=duration, rate=rate,
+        q_a_dot=ro(q_a_dot), q_a_ddot=ro(q_a_ddot), duration=duration, rate=(t.size - 1) / duration,
         max_acceleration=float(np.sqrt(pose_ddot[:, 0] ** 2 + pose_ddot[:, 1] ** 2 + pose_ddot[:, 3] ** 2).max()),
         segments=(), waypoints=ro(ends), waypoint_times=ro(np.array([0.0, duration])), params=path.params,
         path=path, method=method, limits=limits, payload=payload, timing=timing, grid=ro(grid),
         grid_t=ro(grid_t), grid_sd=ro(grid_sd), grid_effort=ro(grid_effort), grid_speed=ro(grid_speed),
         check_ratio={k: ro(np.asarray(v, dtype=float)) for k, v in check_ratio.items()}, margin=float(margin),
+        **{k: None if v is None else ro(v) if v.dtype != bool else v.copy() for k, v in extra.items()},
     )
 
 
@@ -352,6 +363,9 @@ def _ratios(robot: Paminsa, path: GeometricPath, limits: ActuatorLimits, payload
 #: weight of a piece's curvature in the grid's distribution (docs/cycle-time.md#the-grid)
 GRID_CURVATURE_WEIGHT = 0.5
 _MIN_PIECE_INTERVALS = 4
+#: the tightening of the bounds of the first solve: the overshoot between the solver's three
+#: points per interval is about 0.3 % on the default grid, so that one solve usually passes the check
+FIRST_MARGIN = 0.004
 
 
 def solver_grid(path: GeometricPath, intervals: int) -> np.ndarray:
@@ -362,12 +376,10 @@ def solver_grid(path: GeometricPath, intervals: int) -> np.ndarray:
     knots = np.array([pc.s0 for pc in path.pieces] + [1.0])
     if path.reverse:
         knots = 1.0 - knots[::-1]
-    weights = []
-    for a, b in pairwise(knots):
-        _, d1, d2 = path.evaluate(np.linspace(a, b, 9))
-        kappa = float(np.mean(np.linalg.norm(d2, axis=1) / np.linalg.norm(d1, axis=1)))
-        weights.append((b - a) * (1.0 + GRID_CURVATURE_WEIGHT * kappa))
-    w = np.array(weights)
+    probe = np.concatenate([np.linspace(a, b, 9) for a, b in pairwise(knots)])
+    _, d1, d2 = path.evaluate(probe)
+    kappa = (np.linalg.norm(d2, axis=1) / np.linalg.norm(d1, axis=1)).reshape(-1, 9).mean(axis=1)
+    w = np.diff(knots) * (1.0 + GRID_CURVATURE_WEIGHT * kappa)
     counts = np.maximum(_MIN_PIECE_INTERVALS, np.round(intervals * w / w.sum()).astype(int))
     parts = [np.linspace(a, b, n, endpoint=False) for a, b, n in zip(knots[:-1], knots[1:], counts)]
     return np.append(np.concatenate(parts), 1.0)
@@ -490,10 +502,11 @@ def time_optimal(robot: Paminsa, path: GeometricPath, limits: ActuatorLimits, pa
     with np.errstate(divide="ignore"):
         x_max = np.minimum(np.min((limits.speed_array / np.abs(co.w)) ** 2, axis=1), 1e12)
     # the check: CHECK_REFINEMENT − 1 points inside every interval, with its s̈, by the inverse dynamics
-    j = np.arange(1, CHECK_REFINEMENT) / CHECK_REFINEMENT
+    # (but the middle, a constraint of the solver, from its exact coefficients)
+    j = np.array([k for k in range(1, CHECK_REFINEMENT) if 2 * k != CHECK_REFINEMENT]) / CHECK_REFINEMENT
     which = np.repeat(np.arange(n), j.size)
     s_check = (s[:-1, None] + np.diff(s)[:, None] * j[None, :]).ravel()
-    margin = 0.0
+    margin = FIRST_MARGIN
     for _ in range(_MAX_ROUNDS):
         x, K = _toppra_solve(s, abc, limits.effort_array * (1.0 - margin), limits.speed_array * (1.0 - margin),
                           x_max * (1.0 - margin) ** 2)
@@ -501,11 +514,14 @@ def time_optimal(robot: Paminsa, path: GeometricPath, limits: ActuatorLimits, pa
         u = timing.u[which]
         xc = np.maximum(timing.x[which] + 2.0 * u * (s_check - s[which]), 0.0)
         _, _, re, rs = _ratios(robot, path, limits, payload, s_check, np.sqrt(xc), u)
-        # the grid points (each with both neighbouring intervals' s̈) from the exact coefficients
+        # the grid points (each with both neighbouring intervals' s̈) and the middles from the exact coefficients
         tau_grid = np.concatenate([co.a[:-1] * timing.u[:, None] + co.b[:-1] * timing.x[:-1, None] + co.c[:-1],
                                    co.a[1:] * timing.u[:, None] + co.b[1:] * timing.x[1:, None] + co.c[1:]])
-        re = np.vstack([re, np.abs(tau_grid) / limits.effort_array])
-        rs = np.vstack([rs, np.abs(co.w * timing.sd[:, None]) / limits.speed_array])
+        x_mid = timing.x[:-1] + np.diff(s) * timing.u
+        tau_mid = mid.a * timing.u[:, None] + mid.b * x_mid[:, None] + mid.c
+        re = np.vstack([re, np.abs(tau_grid) / limits.effort_array, np.abs(tau_mid) / limits.effort_array])
+        rs = np.vstack([rs, np.abs(co.w * timing.sd[:, None]) / limits.speed_array,
+                        np.abs(mid.w * np.sqrt(np.maximum(x_mid, 0.0))[:, None]) / limits.speed_array])
         worst = max(float(re.max()), float(rs.max()))
         if worst <= 1.0:
             break
@@ -515,15 +531,13 @@ def time_optimal(robot: Paminsa, path: GeometricPath, limits: ActuatorLimits, pa
                                   f"on the check grid after {_MAX_ROUNDS} solves with tightened bounds")
     grid_effort = np.vstack([tau_grid[:n], tau_grid[-1:]])  # each interval's start with its s̈; the end
     ratio = {"effort": re.max(axis=0), "speed": rs.max(axis=0)}
-    traj = _build(path, "time_optimal", limits, payload, timing, s, timing.t, timing.sd, grid_effort,
-                  co.w * timing.sd[:, None], ratio, margin, rate)
-    object.__setattr__(traj, "stage_ratio", _readonly(_stage_ratio(abc, timing, limits)))
     # the stages whose end is on the boundary of the controllable set: the forward pass switches
     # from accelerating to following the deceleration there, with an s̈ between the extremes
     on_boundary = (timing.x[1:] >= K[1:, 1] * (1.0 - 1e-6) - 1e-12) & (timing.x[1:] > 0.0)
     switch = on_boundary & ~np.concatenate([[False], on_boundary[:-1]])
-    object.__setattr__(traj, "switch_stage", switch)
-    return traj
+    return _build(path, "time_optimal", limits, payload, timing, s, timing.t, timing.sd, grid_effort,
+                  co.w * timing.sd[:, None], ratio, margin, rate, stage_ratio=_stage_ratio(abc, timing, limits),
+                  switch_stage=switch)
 
 
 def _stage_ratio(abc, timing: _GridTiming, limits: ActuatorLimits) -> np.ndarray:
@@ -607,6 +621,8 @@ class CycleResult:
     method : str
     limits : ActuatorLimits
     payload : Payload or None
+    robot : Paminsa
+        The machine (for :meth:`timeline`).
     """
 
     duration: float
@@ -616,6 +632,31 @@ class CycleResult:
     method: str
     limits: ActuatorLimits
     payload: Any
+    robot: Any = None
+
+    def timeline(self, samples_per_move: int = 1000):
+        """The whole cycle sampled: ``(t, tau, speed)``, (M,) s, (M, 4) N·m and N, (M, 4) rad/s
+        and m/s. Dwell at the pick point, the move there, dwell at the place point, the move back
+        (at rest during the dwells: the static efforts, with the payload)."""
+        if self.robot is None:
+            raise ValueError("this CycleResult has no robot to evaluate its efforts")
+        parts_t, parts_tau, parts_v = [], [], []
+        clock = 0.0
+        for traj in (self.there, self.back):
+            if self.dwell > 0.0:
+                td = np.linspace(clock, clock + self.dwell, 20)
+                pose = np.repeat(traj.initial_pose[None], td.size, axis=0)
+                parts_t.append(td)
+                parts_tau.append(_inverse_dynamics(self.robot, pose, None, None, self.payload))
+                parts_v.append(np.zeros((td.size, 4)))
+                clock += self.dwell
+            tm = np.linspace(0.0, traj.duration, samples_per_move)
+            pose, pd, pdd = traj.at(tm)
+            parts_t.append(clock + tm)
+            parts_tau.append(_inverse_dynamics(self.robot, pose, pd, pdd, self.payload))
+            parts_v.append(actuation_rates(traj.params, pose, pd, pdd)[1])
+            clock += traj.duration
+        return np.concatenate(parts_t), np.vstack(parts_tau), np.vstack(parts_v)
 
     @property
     def picks_per_minute(self) -> float:
@@ -711,4 +752,5 @@ def adept_cycle_time(robot: Paminsa, limits: ActuatorLimits | None = None, paylo
     else:
         there = scaled(robot, there_path, limits, payload, samples=intervals or 200)
     back = there.reversed()
-    return CycleResult(2.0 * there.duration + 2.0 * float(dwell), there, back, float(dwell), method, limits, payload)
+    return CycleResult(2.0 * there.duration + 2.0 * float(dwell), there, back, float(dwell), method, limits, payload,
+                       robot)

@@ -88,6 +88,19 @@ class GeometricPath:
     params: PaminsaParameters
     pieces: tuple[_Piece, ...] = field(repr=False)
     reverse: bool = False
+    _table: tuple[np.ndarray, np.ndarray, np.ndarray] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        # every piece as a quintic in σ = (s − s0)/h, for one vectorized evaluation
+        s0 = np.array([pc.s0 for pc in self.pieces])
+        h = np.array([pc.s1 - pc.s0 for pc in self.pieces])
+        coef = np.zeros((len(self.pieces), 6, 4))
+        for n, pc in enumerate(self.pieces):
+            if pc.blend:
+                coef[n] = pc.coef
+            else:
+                coef[n, 0], coef[n, 1] = pc.coef[0], pc.coef[1] * h[n]
+        object.__setattr__(self, "_table", (s0, h, coef))
 
     @property
     def start(self) -> np.ndarray:
@@ -118,29 +131,15 @@ class GeometricPath:
         flat = ss.reshape(-1)
         if self.reverse:
             flat = 1.0 - flat
-        p = np.empty((flat.size, 4))
-        d1 = np.empty((flat.size, 4))
-        d2 = np.empty((flat.size, 4))
-        bounds = np.array([pc.s0 for pc in self.pieces[1:]])
-        which = np.searchsorted(bounds, flat, side="right")
-        for k in np.unique(which):
-            pc = self.pieces[k]
-            sel = which == k
-            if not pc.blend:
-                ds = flat[sel] - pc.s0
-                p[sel] = pc.coef[0] + ds[:, None] * pc.coef[1]
-                d1[sel] = pc.coef[1]
-                d2[sel] = 0.0
-                continue
-            h = pc.s1 - pc.s0
-            sig = (flat[sel] - pc.s0) / h
-            powers = sig[:, None] ** np.arange(6)
-            c = pc.coef
-            p[sel] = powers @ c
-            dc = c[1:] * np.arange(1, 6)[:, None]
-            d1[sel] = (powers[:, :5] @ dc) / h
-            ddc = dc[1:] * np.arange(1, 5)[:, None]
-            d2[sel] = (powers[:, :4] @ ddc) / h**2
+        s0, h, coef = self._table
+        k = np.searchsorted(s0, flat, side="right") - 1
+        k = np.clip(k, 0, s0.size - 1)
+        hk = h[k][:, None]
+        sig = ((flat - s0[k]) / h[k])[:, None]
+        c = coef[k]  # (N, 6, 4): p = c0 + σ(c1 + σ(c2 + …)) on every piece (a line: c2… = 0), Horner
+        p = c[:, 0] + sig * (c[:, 1] + sig * (c[:, 2] + sig * (c[:, 3] + sig * (c[:, 4] + sig * c[:, 5]))))
+        d1 = (c[:, 1] + sig * (2 * c[:, 2] + sig * (3 * c[:, 3] + sig * (4 * c[:, 4] + sig * 5 * c[:, 5])))) / hk
+        d2 = (2 * c[:, 2] + sig * (6 * c[:, 3] + sig * (12 * c[:, 4] + sig * 20 * c[:, 5]))) / hk**2
         if self.reverse:
             d1 = -d1
         return p.reshape(shape), d1.reshape(shape), d2.reshape(shape)

@@ -160,6 +160,52 @@ def efforts_figure(t, curves: dict, error=None, error_t=None, title: str = "", p
     return _finish(fig, path)
 
 
+def plot_cycle_efforts(result, path=None, *, title: str = ""):
+    """Efforts and actuator speeds against their limits along a timed cycle (docs/cycle-time.md).
+
+    Parameters
+    ----------
+    result : paminsa_pin.cycle.CycleResult
+        From :func:`paminsa_pin.cycle.adept_cycle_time`.
+    path : str or Path, optional
+        Write a PNG there.
+    title : str
+        Figure title (default: the method, the cycle time and the payload).
+
+    Returns
+    -------
+    matplotlib.figure.Figure or Path
+        Two rows of four panels (M1–M4): the efforts (N·m, N) and the speeds (rad/s, m/s) over
+        the cycle, the limits ±τ̄, ±ω̄ dashed, the moves' arrivals dotted.
+    """
+    t, tau, speed = result.timeline()
+    limits = result.limits
+    fig = Figure(figsize=(18, 7.5), layout="constrained")
+    axes = fig.subplots(2, 4, sharex=True)
+    speed_units = ("rad/s", "rad/s", "rad/s", "m/s")
+    ends = np.cumsum([result.dwell, result.there.duration, result.dwell, result.back.duration])
+    for j in range(4):
+        for row, values, bound, unit, what in ((0, tau, limits.effort[j], UNITS[j], "effort"),
+                                               (1, speed, limits.speed[j], speed_units[j], "speed")):
+            ax = axes[row, j]
+            ax.plot(t, values[:, j], lw=1.4, color=f"C{row}")
+            for sign in (1.0, -1.0):
+                ax.axhline(sign * bound, color="C3", ls="--", lw=1.0)
+            for e in ends[[1, 3]]:
+                ax.axvline(e, color="0.4", ls=":", lw=1.0)
+            peak = float(np.abs(values[:, j]).max())
+            ax.set_title(f"{ACTUATORS[j]}: {what}, peak {peak:.4g} of {bound:.4g} {unit}")
+            ax.set_ylabel(f"{what} [{unit}]")
+            ax.set_xlim(0.0, float(t[-1]))
+            ax.grid(alpha=0.3)
+        axes[1, j].set_xlabel("t [s]")
+    mass = 0.0 if result.payload is None else float(result.payload.mass)
+    actuator, kind = result.binding
+    fig.suptitle(title or f"Adept cycle, {result.method.replace('_', '-')}: {result.duration:.4f} s "
+                 f"({result.picks_per_minute:.1f} picks/min), payload {mass:g} kg; binding: {kind} of {actuator}")
+    return _finish(fig, path)
+
+
 def _finish(fig: Figure, path):
     if path is not None:
         Path(path).parent.mkdir(parents=True, exist_ok=True)

@@ -319,18 +319,21 @@ requires_exudyn = pytest.mark.skipif(importlib.util.find_spec("exudyn") is None,
 def test_exudyn_along_the_optimal_trajectory_gives_the_same_efforts(robot, optimal):
     """EXUDYN imposes q_a(t) and measures the drivers' efforts. The optimal timing's s̈ jumps at
     every grid point (bang-bang, constant per interval): generalized-α's transient after each
-    jump lasts a few steps, so the comparison is on the samples at least 4 steps (1 ms) after
-    the last jump — more than half of them."""
+    jump of the imposed acceleration decays over about a dozen steps, so the comparison is on
+    the samples at least 16 steps (1.6 ms) after the last grid point — about half of them. The
+    first 40 % of the move: the pick corner, where the efforts change fastest, and the across
+    move up to its speed limit."""
     from paminsa_pin import validate
-    dt = 2.5e-4
-    run = validate.exudyn_inverse_dynamics(robot, optimal, dt=dt, duration=0.5 * optimal.duration)
+    dt = 1e-4
+    run = validate.exudyn_inverse_dynamics(robot, optimal, dt=dt, duration=0.4 * optimal.duration)
     ref = robot.inverse_dynamics(*optimal.at(run.t))
     err = np.abs(run.tau - ref) / LIMITS.effort_array
     grid = optimal.grid_t
     since = run.t - grid[np.clip(np.searchsorted(grid, run.t + 1e-12, side="right") - 1, 0, grid.size - 1)]
-    settled = since >= 4 * dt - 1e-12
-    assert settled.mean() > 0.5
+    settled = since >= 16 * dt - 1e-12
+    assert settled.mean() > 0.4
     assert err[settled].max() < 1e-3
+    assert np.median(err) < 1e-4  # and most of the others too
 
 
 # ---------------------------------------------------------------------------- the Adept cycle
@@ -367,7 +370,9 @@ def test_payload_slows_the_cycle_and_too_heavy_a_one_is_refused(robot, adept, op
     assert np.all(np.abs(tau) <= 1.01 * LIMITS.effort_array) and np.abs(tau).max(axis=0)[2] > 0.99 * 75.0
     with pytest.raises(InfeasibleTaskError, match=r"M4 cannot even hold .* beyond its limit 900 N") as exc:
         cycle.adept_cycle_time(robot, LIMITS, pp.Payload(mass=100.0))
-    assert exc.value.actuator == "M4" and exc.value.margin == pytest.approx(900.0 - 240.0 - 981.0, abs=2.0)
+    held = robot.static_torques(adept[0].evaluate(np.linspace(0.0, 1.0, 201))[0], pp.Payload(mass=100.0))
+    assert exc.value.actuator == "M4" and exc.value.margin == pytest.approx(900.0 - np.abs(held[:, 3]).max(), rel=1e-3)
+    assert exc.value.margin < -2000.0  # the pantograph multiplies the payload's weight by k = 3 at M4
 
 
 def test_bad_cycle_arguments(robot, adept):
