@@ -520,7 +520,7 @@ def test_report_refuses_to_replace_the_current_folder(capsys, monkeypatch, tmp_p
 
 
 # ---------------------------------------------------------------------------------- 8. examples
-@pytest.mark.parametrize("example", ["torque_maps.py", "figs_6_7.py", "mujoco_validation.py"])
+@pytest.mark.parametrize("example", ["torque_maps.py", "figs_6_7.py", "mujoco_validation.py", "adept_cycle.py"])
 def test_examples_take_help(tmp_path, example):
     before = sorted(p.name for p in (ROOT / "examples").iterdir())
     env = {**os.environ, "PYTHONPATH": str(ROOT)}

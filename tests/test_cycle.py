@@ -391,6 +391,21 @@ def test_bad_cycle_arguments(robot, adept):
         cycle.scaled(robot, other, LIMITS)
 
 
+def test_cycle_figure_and_timeline(robot, tmp_path):
+    from PIL import Image
+
+    from paminsa_pin.plots import plot_cycle_efforts
+    res = cycle.adept_cycle_time(robot, LIMITS, pp.Payload(mass=1.0), dwell=0.05)
+    t, tau, speed = res.timeline(200)
+    assert t[0] == 0.0 and t[-1] == pytest.approx(res.duration) and np.all(np.diff(t) >= 0)
+    rest = t <= 0.05  # the dwell at the pick point: the static efforts with the payload
+    assert np.allclose(tau[rest], robot.static_torques(res.there.initial_pose, pp.Payload(mass=1.0)))
+    assert not speed[rest].any()
+    assert np.all(np.abs(tau) <= 1.01 * LIMITS.effort_array)
+    path = plot_cycle_efforts(res, tmp_path / "cycle.png")
+    assert Image.open(path).size[0] > 1000
+
+
 # ---------------------------------------------------------------------------- CLI
 def test_cli_cycle(tmp_path, capsys):
     assert main(["cycle", "--json", "--dwell", "0.02"]) == 0
