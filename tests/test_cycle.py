@@ -193,6 +193,34 @@ def test_time_optimal_certificate(optimal):
     assert optimal.effort_active[~middle].any(axis=1).mean() > 0.5
 
 
+@pytest.mark.parametrize("machine, mass, options", [
+    ("balanced", 0.0, {}),
+    ("paper", 2.0, {"rotation": 0.5, "direction": 1.0, "center": (0.03, 0.02)}),
+    ("balanced", 1.0, {"z": -0.55, "across": 0.2, "corner_radius": 0.02}),
+])
+def test_time_optimal_is_checked_and_certified_on_other_tasks(robot, machine, mass, options):
+    robot = robot if machine == "paper" else pp.Paminsa(pp.balance(robot.params, "joint7"))
+    payload = pp.Payload(mass=mass, inertia=(2e-3, 2e-3, 3e-3)) if mass else None
+    there, _ = adept_cycle(robot.params, **options)
+    traj = cycle.time_optimal(robot, there, LIMITS, payload)
+    t = np.linspace(0.0, traj.duration, 10 * traj.grid.size)
+    tau = robot.inverse_dynamics(*traj.at(t), payload=payload)
+    assert np.all(np.abs(tau) <= 1.01 * LIMITS.effort_array)
+    assert np.all((traj.stage_ratio >= 1.0 - cycle.ACTIVE_TOLERANCE) | traj.switch_stage)
+    assert traj.switch_stage.sum() <= 8
+
+
+def test_a_solver_without_a_solution_is_an_error(robot, adept):
+    """TOPP-RA's empty controllable sets (here: a grid point whose static efforts exceed the
+    bound, past the static check) are an InfeasibleTaskError, never a None."""
+    s = cycle.solver_grid(adept[0], 16)
+    co = cycle.path_coefficients(robot, adept[0], s)
+    mid = cycle.path_coefficients(robot, adept[0], 0.5 * (s[:-1] + s[1:]))
+    abc = cycle._stage_coefficients(co, mid, s)
+    with pytest.raises(InfeasibleTaskError, match="TOPP-RA found no feasible timing"):
+        cycle._toppra_solve(s, abc, np.array([75.0, 75.0, 75.0, 200.0]), LIMITS.speed_array, np.full(s.size, 1e6))
+
+
 def test_time_optimal_converges_in_the_grid(robot, adept, optimal):
     fine = cycle.time_optimal(robot, adept[0], LIMITS, intervals=4 * 64)
     assert fine.duration == pytest.approx(optimal.duration, rel=0.01)
@@ -421,5 +449,8 @@ def test_cli_cycle(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "Adept cycle (scaled, payload 0 kg, dwell 0 s):" in out and "picks/min" in out
     assert "of limits (150, 150, 150, 1800)" in out
+    assert main(["cycle", "--payload-mass", "2", "--json"]) == 0
+    heavy = json.loads(capsys.readouterr().out)
+    assert heavy["payload_mass"] == 2.0 and heavy["duration"] > data["duration"] - 0.04
     assert main(["cycle", "--method", "fastest"]) == 2
     assert main(["cycle", "--dwell", "-1"]) == 2
