@@ -46,6 +46,9 @@ if TYPE_CHECKING:
 
 __all__ = [
     "ACTIVE_TOLERANCE",
+    "CHECK_REFINEMENT",
+    "FIRST_MARGIN",
+    "GRID_CURVATURE_WEIGHT",
     "METHODS",
     "CycleResult",
     "PathCoefficients",
@@ -53,6 +56,7 @@ __all__ = [
     "adept_cycle_time",
     "path_coefficients",
     "scaled",
+    "solver_grid",
     "time_optimal",
 ]
 
@@ -171,8 +175,9 @@ class _ScaledTiming:
 class PathTrajectory(Trajectory):
     """A timed path: works wherever a :class:`~paminsa_pin.trajectory.Trajectory` does.
 
-    The inherited sample arrays (``t``, ``pose``, … ``q_a_ddot``) are at ``rate`` (1 kHz), the
-    evaluation ``at(t)`` is exact; ``segments`` is empty (the rates are not one quintic per
+    The inherited sample arrays (``t``, ``pose``, … ``q_a_ddot``) are in equal steps of at most
+    1/rate (1 kHz by default; both ends are samples, ``rate`` the actual one), the evaluation
+    ``at(t)`` is exact; ``segments`` is empty (the rates are not one quintic per
     segment), ``waypoints`` are the two rest poses.
 
     Attributes
@@ -181,6 +186,9 @@ class PathTrajectory(Trajectory):
     method : {"time_optimal", "scaled"}
     limits : ActuatorLimits
     payload : Payload or None
+    timing : callable
+        The law t (s) → (s, ṡ, s̈) (1, 1/s, 1/s²): s̈ constant per grid interval (time_optimal) or
+        the stretched quintic (scaled).
     grid : numpy.ndarray, shape (K,)
         The solver's path parameters s_i (time_optimal) or the samples of the closed form (scaled).
     grid_t, grid_sd : numpy.ndarray, shape (K,)
@@ -194,7 +202,8 @@ class PathTrajectory(Trajectory):
         Largest |τ_k|/τ̄_k and |q̇_a,k|/ω̄_k on the check grid (:data:`CHECK_REFINEMENT` times
         finer): ``{"effort": (4,), "speed": (4,)}``; each ≤ 1.
     margin : float
-        The relative tightening of the bounds the accepted solve used (0 when the first passed).
+        The relative tightening of the bounds the accepted solve used (time_optimal:
+        :data:`FIRST_MARGIN` when the first solve passed the check; scaled: 0).
     stage_ratio : numpy.ndarray, shape (K − 1,) or None
         time_optimal only: per grid interval, the largest |τ_k|/τ̄_k or |q̇_a,k|/ω̄_k at its start,
         middle and end with its s̈ (the solver's constraints); ≥ 1 − margin − a little wherever
