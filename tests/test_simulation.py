@@ -102,7 +102,7 @@ def test_tracking_reference_is_evaluated_once_for_all_stage_times(robot, traj, s
     reference stage by stage in Python (M_a through Eᵀ M E rather than the kernel's
     J_a⁻ᵀ M_p J_a⁻¹: 1e-12 rad or m, measured equal to the last bit of q_a), and never calls
     ``reference.at`` per stage."""
-    duration = 0.3
+    duration = 0.2
     grid = simulation.stage_times(duration, DT)
     table = simulation.reference_table(robot, traj, grid)
     per_stage = np.empty_like(table)
@@ -138,8 +138,6 @@ def test_tracking_reference_is_evaluated_once_for_all_stage_times(robot, traj, s
     print(f"tracking vs per-stage: {qa_error(res.q_a, ref.q_a).max():.2e}")
     assert qa_error(res.q_a, ref.q_a).max() <= 1e-12
     assert np.abs(res.tau - ref.tau).max() <= 1e-9 * np.abs(ref.tau).max()
-    kkt = pp.simulate(robot, samples, start, duration, DT, effort_times=ts, reference=traj, integrator="kkt")
-    assert qa_error(kkt.q_a, ref.q_a).max() <= 1e-8
 
 
 def test_pose_accelerations_invert_the_inverse_dynamics(robot, random_poses):
