@@ -220,12 +220,15 @@ def cmd_mjcf(args):
 
 
 def cmd_report(args):
+    from .limits import ActuatorLimits
     from .report import run_report
 
     source = None if args.params is None else str(args.params)
+    limits = ActuatorLimits.from_toml(args.params, default=ActuatorLimits.default()) if args.params else None
+    limits_source = None if limits is None or limits == ActuatorLimits.default() else f"[limits] of {source}"
     with contextlib.redirect_stdout(sys.stderr if args.json else sys.stdout):  # stdout: the JSON only
         numbers = run_report(_params(args), args.out, params_source=source, map_resolution=args.resolution,
-                             progress=not args.json)
+                             progress=not args.json, limits=limits, limits_source=limits_source)
     files = [str(args.out / f) for f in numbers["files"].values()]
     if args.json:
         print(json.dumps(numbers, indent=2))

@@ -24,11 +24,12 @@ from pathlib import Path
 import numpy as np
 from tqdm.auto import tqdm
 
-from . import dexterity, simulation, trajectory, wrench
+from . import cycle, dexterity, simulation, trajectory, wrench
 from .balancing import balance
 from .document import Block, Figure, Paragraph, Table, to_html, to_markdown
-from .exceptions import ParameterError
+from .exceptions import InfeasibleTaskError, ParameterError
 from .geometry import NOMINAL_POSE, REGULAR_REGION, regular_region_poses
+from .limits import ActuatorLimits
 from .maps import TorqueMap, dexterity_map, static_torque_map
 from .paper import PaperModel
 from .parameters import PaminsaParameters
@@ -38,6 +39,7 @@ from .plots import (
     dexterity_map_figure,
     efforts_figure,
     map_extrema,
+    plot_cycle_efforts,
     shaking_figure,
     torque_map_figure,
 )
@@ -185,7 +187,8 @@ def _replace(tmp: Path, out: Path) -> None:
 
 def run_report(params: PaminsaParameters | None = None, out: str | Path = "report", *,
                params_source: str | None = None, map_resolution: int = 200, progress: bool = True,
-               engines: tuple[str, ...] | None = None) -> dict:
+               engines: tuple[str, ...] | None = None, limits: ActuatorLimits | None = None,
+               limits_source: str | None = None) -> dict:
     """Run every analysis and write the report folder ``out``; return the numbers (SI units).
 
     Parameters
@@ -205,10 +208,16 @@ def run_report(params: PaminsaParameters | None = None, out: str | Path = "repor
         Show a progress bar.
     engines : tuple of str, optional
         Optional engines to run (keys of :data:`ENGINES`); default: every one installed.
+    limits : ActuatorLimits, optional
+        The motors' effort and speed limits of the Adept cycle (default
+        :meth:`ActuatorLimits.default`, an assumption, docs/cycle-time.md).
+    limits_source : str, optional
+        Where the limits come from, named in the report (default: the assumed ones, or "given in
+        Python").
 
     Files: ``report.md``, ``report.html`` (self-contained), ``report.json``, ``fig3_*.png``,
-    ``fig6_7_dynamics.png``, ``shaking.png``, ``dexterity_map.png``, ``animation.html`` and each
-    engine's figure.
+    ``fig6_7_dynamics.png``, ``cycle_efforts.png``, ``shaking.png``, ``dexterity_map.png``,
+    ``animation.html`` and each engine's figure.
     """
     params = params or PaminsaParameters.paper()
     if params_source is None:
@@ -216,6 +225,12 @@ def run_report(params: PaminsaParameters | None = None, out: str | Path = "repor
     if isinstance(map_resolution, bool) or not isinstance(map_resolution, (int, np.integer)) \
             or map_resolution < 2:
         raise ValueError(f"map_resolution must be an integer ≥ 2, got {map_resolution!r}")
+    if limits is not None and not isinstance(limits, ActuatorLimits):
+        raise TypeError(f"limits must be a paminsa_pin.ActuatorLimits, got {type(limits).__name__}")
+    if limits_source is None:
+        limits_source = ("the assumed motors, ActuatorLimits.default() (docs/cycle-time.md)"
+                         if limits is None or limits == ActuatorLimits.default() else "given in Python")
+    limits = ActuatorLimits.default() if limits is None else limits
     unknown = set(engines or ()) - set(ENGINES)
     if unknown:
         raise ValueError(f"unknown engine(s) {sorted(unknown)}; known: {sorted(ENGINES)}")
@@ -225,7 +240,7 @@ def run_report(params: PaminsaParameters | None = None, out: str | Path = "repor
     tmp = out.with_name(f".{out.name}.partial-{secrets.token_hex(4)}")
     tmp.mkdir()
     try:
-        numbers = _write(params, params_source, tmp, map_resolution, progress, engines)
+        numbers = _write(params, params_source, tmp, map_resolution, progress, engines, limits, limits_source)
         _replace(tmp, out)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
@@ -269,10 +284,33 @@ def _shaking_numbers(peaks: wrench.ShakingPeaks, mass: float) -> dict:
     }
 
 
-def _machine_at_work(machines: dict, folder: Path, map_resolution: int) -> tuple[dict, dict]:
-    """The shaking wrench of every machine along its paper-like trajectory, the dexterity maps
-    and the GCI of the first: ``(numbers, files)``."""
+def _cycle_numbers(machines: dict, limits: ActuatorLimits, limits_source: str, folder: Path) -> tuple[dict, dict]:
+    """The Adept cycle of every machine by both timings, no payload, no dwell, and the figure of
+    the first machine's time-optimal efforts against the limits: ``(numbers, files)``."""
+    out: dict = {"limits": limits.to_dict(), "limits_source": limits_source, "results": {}}
+    files: dict = {}
+    for label, machine in machines.items():
+        out["results"][label] = {}
+        for method in cycle.METHODS:
+            try:
+                result = cycle.adept_cycle_time(machine, limits, method=method)
+            except InfeasibleTaskError as exc:
+                out["results"][label][method] = {"error": str(exc)}
+                continue
+            out["results"][label][method] = result.summary()
+            if not files and method == "time_optimal":
+                files["cycle_efforts"] = "cycle_efforts.png"
+                plot_cycle_efforts(result, folder / files["cycle_efforts"])
+    out["files"] = dict(files)
+    return out, files
+
+
+def _machine_at_work(machines: dict, folder: Path, map_resolution: int, limits: ActuatorLimits,
+                     limits_source: str) -> tuple[dict, dict]:
+    """The Adept cycle times, the shaking wrench of every machine along its paper-like
+    trajectory, the dexterity maps and the GCI of the first: ``(numbers, files)``."""
     out: dict = {"shaking": {}}
+    out["cycle"], files = _cycle_numbers(machines, limits, limits_source, folder)
     curves, arrival = {}, 0.0
     for label, machine in machines.items():
         traj = trajectory.paper_like(machine.params)
@@ -280,7 +318,7 @@ def _machine_at_work(machines: dict, folder: Path, map_resolution: int) -> tuple
         out["shaking"][label] = _shaking_numbers(peaks, machine.total_mass)
         curves[f"{MAP_TITLES[label]}, {machine.total_mass:.4g} kg"] = (peaks.t, peaks.wrench)
         arrival = traj.duration
-    files = {"shaking": "shaking.png"}
+    files["shaking"] = "shaking.png"
     shaking_figure(curves, "Shaking wrench on the base along the paper-like trajectory", folder / files["shaking"],
                    arrival=arrival)
     robot = next(iter(machines.values()))
@@ -303,7 +341,7 @@ def _machine_at_work(machines: dict, folder: Path, map_resolution: int) -> tuple
     return out, files
 
 
-def _write(params, params_source, folder: Path, map_resolution, progress, engines) -> dict:
+def _write(params, params_source, folder: Path, map_resolution, progress, engines, limits, limits_source) -> dict:
     steps = ["model", "statics", "balancing", "maps", "dynamics", "at work", "engines", "replay", "animation",
              "report"]
     bar = tqdm(steps, desc="paminsa report", disable=not progress)
@@ -402,7 +440,7 @@ def _write(params, params_source, folder: Path, map_resolution, progress, engine
     bar.update()
 
     bar.set_postfix_str("at work")
-    n["machine_at_work"], at_work_files = _machine_at_work(machines, folder, map_resolution)
+    n["machine_at_work"], at_work_files = _machine_at_work(machines, folder, map_resolution, limits, limits_source)
     files.update(at_work_files)
     bar.update()
 

@@ -310,6 +310,44 @@ def _dynamics_blocks(n: dict, sections: dict) -> list[Block]:
     ]  # fmt: skip
 
 
+_METHOD_NAMES = {"time_optimal": "time-optimal (TOPP-RA)", "scaled": "scaled smooth law"}
+
+
+def _cycle_blocks(c: dict) -> list[Block]:
+    lim = c["limits"]
+    rows: list[tuple[str, ...]] = []
+    for label, by_method in c["results"].items():
+        for method, r in by_method.items():
+            if "error" in r:
+                rows.append((MAP_TITLES[label], _METHOD_NAMES[method], "infeasible: " + r["error"], "", "", ""))
+                continue
+            b = r["binding"]
+            rows.append((MAP_TITLES[label], _METHOD_NAMES[method], f"{r['duration']:.4f}",
+                         f"{r['picks_per_minute']:.1f}", f"{r['move_duration']:.4f}",
+                         f"{b['quantity']} of {b['actuator']}"))
+    blocks: list[Block] = [
+        Paragraph(
+            "**Adept cycle**: 25 mm up, 305 mm across, 25 mm down and back, corners rounded, at z = −0.45 m "
+            f"(`pp.trajectory.adept_cycle`), timed under the actuator limits of {c['limits_source']}: |τ| ≤ "
+            + ", ".join(f"{x:g}" for x in lim["effort"][:3]) + f" N·m (M1–M3) and {lim['effort'][3]:g} N (M4), "
+            "|q̇_a| ≤ " + ", ".join(f"{x:g}" for x in lim["speed"][:3]) + f" rad/s and {lim['speed'][3]:g} m/s; "
+            "no payload, no dwell. **Time-optimal**: TOPP-RA through the "
+            "closed-loop inverse dynamics, bang-bang in the efforts (`pp.cycle.time_optimal`); **scaled**: "
+            "the path's smooth timing law stretched until one limit is reached, the profile a machine would "
+            "run (`pp.cycle.scaled`). Cycle time = both moves (docs/cycle-time.md)."
+        ),
+        Table(("machine", "timing", "cycle [s]", "picks per minute [1/min]", "one move [s]", "binding limit"),
+              rows, caption="The Adept cycle under the actuator limits, for the parameter set and its balanced "
+                            "version."),
+    ]  # fmt: skip
+    if "cycle_efforts" in c.get("files", {}):
+        blocks.append(Figure("cycle_efforts.png", "Efforts (N·m for M1–M3, N for M4) and speeds (rad/s, m/s) "
+                             "of the four actuators along the time-optimal Adept cycle of the machine as given, "
+                             "against their limits (dashed); the dotted lines are the arrivals at the place and "
+                             "the pick points.", alt="cycle efforts"))
+    return blocks
+
+
 def _machine_at_work_blocks(n: dict) -> list[Block]:
     w, dx = n["machine_at_work"]["shaking"], n["machine_at_work"]["dexterity"]
     rows: list[tuple[str, ...]] = [
@@ -318,6 +356,7 @@ def _machine_at_work_blocks(n: dict) -> list[Block]:
          f"{s['peak_moment_Nm']:.3g}", f"{s['peak_vertical_moment_Nm']:.3g}") for label, s in w.items()]
     blocks: list[Block] = [
         Heading("The machine at work"),
+        *(_cycle_blocks(n["machine_at_work"]["cycle"]) if "cycle" in n["machine_at_work"] else []),
         Paragraph(
             "**Base wrench**: the force F (N) and the moment M_O (N·m, about the base origin O) that the "
             "moving machine exerts on its base, world axes: F = M g − dP/dt, M_O = c × M g − dH_O/dt, with M "

@@ -48,7 +48,7 @@ def _engines() -> int:
 def test_files(report):
     out, numbers = report
     promised = ["report.md", "report.html", "report.json", "fig3_as_given.png", "fig3_balanced.png",
-                "fig6_7_dynamics.png", "shaking.png", "dexterity_map.png", "animation.html"]
+                "fig6_7_dynamics.png", "cycle_efforts.png", "shaking.png", "dexterity_map.png", "animation.html"]
     for engine in ("mujoco", "exudyn"):
         if _has(engine):
             promised.append(f"{engine}_validation.png")
@@ -175,6 +175,27 @@ def test_machine_at_work_equals_the_api(report, robot, params):
         assert f"min {m['min']:.3g}, max {m['max']:.3g}" in md
 
 
+def test_cycle_times_equal_the_api(report, params):
+    """The Adept cycle table: both timings of the set and of its balanced version, the API's."""
+    out, n = report
+    md = (out / "report.md").read_text()
+    c = n["machine_at_work"]["cycle"]
+    assert c["limits"] == pp.ActuatorLimits.default().to_dict()
+    assert "ActuatorLimits.default()" in c["limits_source"]
+    for label, p in (("as_given", params), ("balanced", pp.balance(params, "joint7"))):
+        machine = pp.Paminsa(p)
+        title = report_module.MAP_TITLES[label]
+        rows = {r[1]: r for r in _table_rows(md, title) if r[0] == title and len(r) == 6}
+        for method, name in (("time_optimal", "time-optimal (TOPP-RA)"), ("scaled", "scaled smooth law")):
+            result = pp.cycle.adept_cycle_time(machine, pp.ActuatorLimits.default(), method=method)
+            assert c["results"][label][method] == result.summary()
+            actuator, kind = result.binding
+            assert rows[name][2:] == [f"{result.duration:.4f}", f"{result.picks_per_minute:.1f}",
+                                      f"{result.move_duration:.4f}", f"{kind} of {actuator}"]
+        assert c["results"][label]["scaled"]["duration"] >= c["results"][label]["time_optimal"]["duration"]
+    assert n["files"]["cycle_efforts"] == "cycle_efforts.png" and "cycle_efforts.png" in md
+
+
 def test_map_figure_marks_its_overflow(robot):
     tmap = pp.static_torque_map(np.pi / 3, -0.3, resolution=60, robot=robot, progress=False)
     ext = map_extrema(tmap)
@@ -263,7 +284,7 @@ def test_html_renders_in_chromium(report, chromium, tmp_path):
     assert m, f"the page did not render (exit {proc.returncode}): {proc.stderr[-2000:]}"
     result = json.loads(m.group(1).replace("&quot;", '"').replace("&amp;", "&"))
     assert result["h1"] == "PAMINSA report"
-    assert len(result["imgs"]) == page.count("<img ") == 5 + _engines()  # fig3 ×2, fig6_7, shaking, dexterity
+    assert len(result["imgs"]) == page.count("<img ") == 6 + _engines()  # fig3 ×2, fig6_7, cycle, shaking, dexterity
     assert all(done and width > 200 for done, width in result["imgs"]), result["imgs"]
     assert result["control"] == 0  # a broken image is detected
     assert result["frames"] == ["animation.html"] and result["errors"] == []
@@ -361,3 +382,30 @@ def test_exudyn_section_matches_its_engine(report):
     assert min(np.array(one["relative_error_outside_windows"]) / half["relative_error_outside_windows"]) >= 3
     md = (out / "report.md").read_text()
     assert "## EXUDYN" in md and "exudyn_validation.png" in md
+
+
+def test_cli_report_takes_the_files_limits(tmp_path, monkeypatch, params):
+    """``paminsa report --params FILE`` times the cycle with the file's [limits] table, named as such;
+    without one, with the assumed limits."""
+    with pytest.raises(TypeError, match=r"limits must be a paminsa_pin\.ActuatorLimits"):
+        report_module.run_report(out=tmp_path / "x", limits=(1, 2), progress=False)  # type: ignore[arg-type]
+    assert not (tmp_path / "x").exists()
+    seen: dict = {}
+
+    def fake(p, out, **kwargs):
+        seen.clear()
+        seen.update(kwargs)
+        return {"files": {}}
+
+    monkeypatch.setattr(report_module, "run_report", fake)
+    from paminsa_pin import cli
+
+    plain = tmp_path / "plain.toml"
+    params.to_toml(plain)
+    assert cli.main(["report", "--params", str(plain), "--out", str(tmp_path / "r")]) == 0
+    assert seen["limits"] == pp.ActuatorLimits.default() and seen["limits_source"] is None
+    mine = pp.ActuatorLimits(effort=(50.0, 50.0, 50.0, 800.0), speed=(8.0, 8.0, 8.0, 1.5))
+    limited = tmp_path / "limited.toml"
+    limited.write_text(plain.read_text() + "\n" + mine.to_toml_string())
+    assert cli.main(["report", "--params", str(limited), "--out", str(tmp_path / "r")]) == 0
+    assert seen["limits"] == mine and seen["limits_source"] == f"[limits] of {limited}"
