@@ -34,7 +34,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ._arrays import as_batch, like_input, worded_for
+from ._arrays import as_batch, worded_for
 from ._kernel import ACTUATED_SOURCES
 from .geometry import REGULAR_REGION, check_nominal, closed_forms, regular_region_poses
 
@@ -43,7 +43,7 @@ if TYPE_CHECKING:
     from .parameters import PaminsaParameters
 
 __all__ = ["GlobalConditioning", "characteristic_length", "global_conditioning_index", "inverse_condition",
-           "isotropic_length", "scaled_jacobian"]
+           "isotropic_length", "resolve_length", "scaled_jacobian"]
 
 
 def characteristic_length(params: PaminsaParameters) -> float:
@@ -52,7 +52,8 @@ def characteristic_length(params: PaminsaParameters) -> float:
     return float(params.R_pl)
 
 
-def _length(params: PaminsaParameters, length: float | None) -> float:
+def resolve_length(params: PaminsaParameters, length: float | None) -> float:
+    """``length`` checked (a finite number > 0, m), or :func:`characteristic_length` for None."""
     L = characteristic_length(params) if length is None else length
     if not (isinstance(L, (int, float, np.floating)) and np.isfinite(L) and L > 0):
         raise ValueError(f"the characteristic length must be a finite number > 0 m, got {length!r}")
@@ -102,13 +103,13 @@ def inverse_condition(robot: PaminsaModel, pose, *, length: float | None = None,
         A pose where a leg cannot assemble, a point P5 on its actuator axis, or (nominal mode)
         a pose beyond the type-II singularity.
     """
-    L = _length(robot.params, length)
+    L = resolve_length(robot.params, length)
     poses, single = as_batch(pose, "pose")
     with worded_for(single):
         J_a = _checked_jacobians(robot, poses, working_mode)
     s = np.linalg.svd(scaled_jacobian(J_a, L), compute_uv=False)
     kappa = s[:, -1] / s[:, 0]
-    return float(kappa[0]) if single else like_input(kappa, single)
+    return float(kappa[0]) if single else kappa
 
 
 @dataclass(frozen=True)
@@ -160,7 +161,7 @@ def global_conditioning_index(robot: PaminsaModel, samples: int = 20000, seed: i
     """
     if not (isinstance(samples, (int, np.integer)) and samples >= 100):
         raise ValueError(f"samples must be an integer >= 100, got {samples!r}")
-    L = _length(robot.params, length)
+    L = resolve_length(robot.params, length)
     poses = regular_region_poses(robot.params, int(samples), seed=seed, max_condition=robot.max_condition)
     kappa = np.asarray(inverse_condition(robot, poses, length=L))
     return GlobalConditioning(float(kappa.mean()), float(kappa.std(ddof=1) / np.sqrt(kappa.size)), int(kappa.size),

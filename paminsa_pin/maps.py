@@ -8,7 +8,7 @@ import numpy as np
 import scipy.ndimage
 from tqdm.auto import tqdm
 
-from .dexterity import characteristic_length, inverse_condition
+from .dexterity import inverse_condition, resolve_length
 from .geometry import actuation_jacobian, regular_mask
 from .parameters import PaminsaParameters
 from .robot import Paminsa
@@ -180,6 +180,7 @@ def dexterity_map(
         :func:`~paminsa_pin.dexterity.characteristic_length`).
     """
     robot = robot or Paminsa(params)
+    L = resolve_length(robot.params, length)
     nx, ny = (resolution, resolution) if isinstance(resolution, (int, np.integer)) else resolution
     if nx < 2 or ny < 2 or not (x_range[1] > x_range[0] and y_range[1] > y_range[0]):
         raise ValueError(f"need ≥ 2 points and increasing ranges, got {resolution}, {x_range}, {y_range}")
@@ -193,7 +194,6 @@ def dexterity_map(
         Ja = actuation_jacobian(robot.params, poses)
     valid = _connected_to_centre(regular_mask(robot.params, poses, robot.max_condition, Ja), X, Y)
     kappa = np.zeros(poses.shape[0])
-    L = characteristic_length(robot.params) if length is None else length
     if valid.any():
         kappa[valid] = inverse_condition(robot, poses[valid], length=L)
     grid = np.ma.MaskedArray(kappa, mask=~valid).reshape(int(ny), int(nx))

@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
-from ._arrays import like_input, worded_for
+from ._arrays import like_input
 from .routes import checked_states, route
 from .statics import Payload, loaded_model
 
@@ -104,7 +104,6 @@ def base_wrench(robot: PaminsaModel, pose, pose_dot=None, pose_ddot=None, *, pay
         (z up): F = M g − dP/dt + f_w, M_O = c × M g − dH_O/dt + m_w + p × f_w (see the module).
         At rest, F = (0, 0, −M g) with M the moving mass.
     """
-    poses = np.asarray(pose, dtype=float)
     dP, dH, com = momentum_rates(robot, pose, pose_dot, pose_ddot, payload=payload, method=method,
                                  working_mode=working_mode, ws=ws)
     single = dP.ndim == 1
@@ -115,7 +114,7 @@ def base_wrench(robot: PaminsaModel, pose, pose_dot=None, pose_ddot=None, *, pay
     out[:, 3:] = np.cross(com, weight) - dH
     if payload is not None and payload.wrench is not None:
         w = np.asarray(payload.wrench, dtype=float)
-        centre = np.atleast_2d(poses)[:, [0, 1, 3]]  # the platform centre (x, y, z), m
+        centre = np.atleast_2d(np.asarray(pose, dtype=float))[:, [0, 1, 3]]  # the platform centre (x, y, z), m
         out[:, :3] += w[:3]
         out[:, 3:] += w[3:] + np.cross(centre, w[:3])
     return like_input(out, single)
@@ -200,8 +199,7 @@ def peak_shaking(robot: PaminsaModel, trajectory, payload: Payload | None = None
     if t.size == 0 or not np.all(np.isfinite(t)):
         raise ValueError(f"sample times must be a non-empty array of finite values (s), got {times!r}")
     pose, pose_dot, pose_ddot = (np.atleast_2d(x) for x in trajectory.at(t))
-    with worded_for(False):
-        w = shaking_wrench(robot, pose, pose_dot, pose_ddot, payload=payload, working_mode=working_mode, ws=ws)
+    w = shaking_wrench(robot, pose, pose_dot, pose_ddot, payload=payload, working_mode=working_mode, ws=ws)
     series = {"horizontal_force": np.hypot(w[:, 0], w[:, 1]), "vertical_force": np.abs(w[:, 2]),
               "moment": np.linalg.norm(w[:, 3:], axis=1), "vertical_moment": np.abs(w[:, 5])}
     peaks = {k: float(v.max()) for k, v in series.items()}
