@@ -156,7 +156,7 @@ def test_machine_at_work_equals_the_api(report, robot, params):
         assert s["peak_horizontal_component_N"] == peaks.component_peaks[:2].max()
         assert s["moving_mass_kg"] == machine.total_mass
         title = report_module.MAP_TITLES[label]
-        (row,) = [r for r in _table_rows(md, title) if r[0] == title]
+        (row,) = [r for r in _table_rows(md, title) if r[0] == title and len(r) == 7]  # the shaking table
         assert row[2:] == [f"{x:.3g}" for x in (peaks.horizontal_force, peaks.component_peaks[:2].max(),
                                                   peaks.vertical_force, peaks.moment, peaks.vertical_moment)]
     # the probe: 1.95 N and 0.78 N (the larger horizontal component)
