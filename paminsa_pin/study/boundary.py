@@ -8,6 +8,17 @@ are in the nominal working mode (that of H0). It is found ray by ray: along each
 bisection narrows that crossing to ``tol``; the radius is the smallest crossing, refined by
 65 more rays between the best ray's two neighbours (for a smooth boundary the ray spacing then
 costs less than 1e-8 of the radius).
+
+Two implementations give the same radius: ``method="compiled"`` (the default) runs the rays one
+after the other in one compiled loop (numba) with the test of :func:`~paminsa_pin.geometry.regular_mask`
+per pose, and stops marching a ray once it is known inside beyond the smallest crossing found so
+far (such a ray cannot give the minimum, so the answer is unchanged); the 2-norm condition number
+(:func:`_condition`, closed form) is only computed where the kernel's cheap bound
+‖A‖_F ‖A⁻¹‖_F (between cond₂ A and 3 cond₂ A) does not decide. The two routes take the same
+decisions except at poses whose condition number is within round-off of ``max_condition``.
+``method="vectorized"`` is the original numpy route (every ray
+marched to its own crossing, :func:`regular_mask` on blocks of poses), kept as the reference
+``tests/test_boundary.py`` compares against.
 """
 
 from __future__ import annotations
@@ -16,8 +27,12 @@ import math
 
 import numpy as np
 
-from ..geometry import regular_mask
+from .. import _kernel
+from .._kernel import _jit
+from ..geometry import kernel_parameters, nominal_sign, regular_mask
 from ..parameters import PaminsaParameters
+
+METHODS = ("compiled", "vectorized")
 
 _BLOCK = 32  # radii marched at once along every ray still inside
 _REFINE = 65  # rays between the neighbours of the best one
@@ -55,9 +70,117 @@ def _crossings(params, max_condition, phi, theta, z, step, tol) -> np.ndarray:
     return lo
 
 
+@_jit
+def _inside_pose(par, max_cond, nominal, x, y, theta, z, p, zeros, legs, grad, acc):
+    """:func:`regular_mask`'s test of one pose (x, y, θ, z) (the orientation test is the caller's)."""
+    p[0], p[1], p[2], p[3] = x, y, theta, z
+    status = _kernel._sample(par, p, zeros, zeros, legs, grad, acc, False)
+    if status != 0:  # non-finite, a P5 on its axis (X1 < MIN_AXIS_DISTANCE) or a pantograph not assembling
+        return False
+    for leg in range(3):  # the kernel flags X1 < its bound; regular_mask tests X1 >= MIN_AXIS_DISTANCE
+        if not legs[leg, _kernel.X1] >= par[_kernel._MIN_X1]:
+            return False
+    bound, det = _kernel._condition_bound(grad)
+    if (det > 0) != (nominal > 0) or det == 0.0:  # another working mode (or on the type-II curve)
+        return False
+    if bound <= max_cond:  # cond₂ ≤ ‖A‖_F ‖A⁻¹‖_F
+        return True
+    if not bound <= 3.0 * max_cond * (1.0 + 1e-12):  # ‖A‖_F ‖A⁻¹‖_F ≤ 3 cond₂ (3×3)
+        return False
+    return _condition(grad) <= max_cond
+
+
+@_jit
+def _condition(grad):
+    """cond₂ A of A = ∂(θ1, θ2, θ3)/∂(x, y, θ) (rows β_k of grad): √(λ1/λ3) of the eigenvalues of
+    AᵀA, the roots of λ³ − ‖A‖_F² λ² + ‖adj A‖_F² λ − det² A (Newton's method from the
+    outside of each extreme root, monotone: to round-off, as the SVD of np.linalg.cond)."""
+    a = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            a[i, j] = grad[4 * i, j]
+    F = (a**2).sum()
+    c = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            i1, i2, j1, j2 = (i + 1) % 3, (i + 2) % 3, (j + 1) % 3, (j + 2) % 3
+            c[i, j] = a[i1, j1] * a[i2, j2] - a[i1, j2] * a[i2, j1]
+    G = (c**2).sum()
+    D = a[0, 0] * c[0, 0] + a[0, 1] * c[0, 1] + a[0, 2] * c[0, 2]
+    D2 = D * D
+    if D2 == 0.0:
+        return math.inf
+    hi = F  # ≥ λ1: Newton decreases to it (f convex there)
+    for _ in range(100):
+        f = ((hi - F) * hi + G) * hi - D2
+        step = f / ((3 * hi - 2 * F) * hi + G)
+        hi -= step
+        if not step > 1e-16 * hi:
+            break
+    lo = 0.0  # ≤ λ3: Newton increases to it (f concave there)
+    for _ in range(100):
+        f = ((lo - F) * lo + G) * lo - D2
+        step = -f / ((3 * lo - 2 * F) * lo + G)
+        lo += step
+        if not step > 1e-16 * lo:
+            break
+    return math.sqrt(hi / lo)
+
+
+@_jit
+def _compiled_crossings(par, max_cond, nominal, phi, theta, z, step, tol, n_steps, best):
+    """The smallest last-inside radius over the rays phi (rad), m, and the first ray giving it (−1
+    if none is below the bound ``best``, inf for none). Each ray: march by ``step`` to its first
+    pose outside (stopping early once the ray is known inside beyond ``best``), then bisect that
+    crossing to ``tol``."""
+    p, zeros = np.empty(4), np.zeros(4)
+    legs, grad = np.empty((3, _kernel.NF)), np.empty((_kernel.NSOURCES, 4))
+    acc = np.empty(_kernel.NSOURCES)
+    first = -1
+    for i in range(phi.shape[0]):
+        c, s = math.cos(phi[i]), math.sin(phi[i])
+        lo, hi = 0.0, math.inf
+        for m in range(1, n_steps + 1):
+            if lo >= best:  # inside up to lo ≥ best: this ray cannot lower the minimum
+                break
+            r = step * m
+            if _inside_pose(par, max_cond, nominal, c * r, s * r, theta, z, p, zeros, legs, grad, acc):
+                lo = r
+            else:
+                hi = r
+                break
+        if not math.isfinite(hi) or lo >= best:
+            if lo < best:
+                best, first = lo, i
+            continue
+        while hi - lo > tol:
+            mid = 0.5 * (lo + hi)
+            if _inside_pose(par, max_cond, nominal, c * mid, s * mid, theta, z, p, zeros, legs, grad, acc):
+                lo = mid
+            else:
+                hi = mid
+        if lo < best:
+            best, first = lo, i
+    return best, first
+
+
+def _compiled_radius(params, max_condition, theta, z, directions, step, tol) -> float:
+    if not _inside(params, max_condition, np.zeros((1, 2)), theta, z)[0]:
+        return 0.0
+    par, nominal = kernel_parameters(params), nominal_sign(params)
+    r_max = params.R_b + params.R_pl + params.l_B4 + params.l_B8
+    n_steps = (math.ceil(r_max / step) // _BLOCK) * _BLOCK + _BLOCK  # the vectorized march's last radius
+    phi = 2 * np.pi * np.arange(directions) / directions
+    best, first = _compiled_crossings(par, float(max_condition), nominal, phi, theta, z, step, tol, n_steps, math.inf)
+    width = 2 * np.pi / directions  # the refinement of the vectorized route, about the same best ray
+    near = phi[first] + np.linspace(-width, width, _REFINE)
+    return float(min(best, _compiled_crossings(par, float(max_condition), nominal, near, theta, z, step, tol,
+                                                n_steps, best)[0]))
+
+
 def singularity_free_radius(params: PaminsaParameters, max_condition: float, theta: float = np.pi / 3,
                             z: float = -0.3, *, directions: int = 360, step: float = 0.004,
-                            tol: float = 1e-7) -> float:
+                            tol: float = 1e-7, method: str = "compiled") -> float:
     """Radius of the largest singularity-free disc around (x, y) = (0, 0) at (θ, z), m.
 
     Parameters
@@ -74,12 +197,18 @@ def singularity_free_radius(params: PaminsaParameters, max_condition: float, the
         March step along a ray, m (a region outside thinner than this may be stepped over).
     tol : float
         Width to which each crossing is bisected, m.
+    method : {"compiled", "vectorized"}
+        The implementation (module doc); both give the same radius.
 
     Returns
     -------
     float
         The radius, m; 0 if (0, 0) itself is outside (a crossing is the last radius found inside).
     """
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    if method == "compiled":
+        return _compiled_radius(params, max_condition, theta, z, directions, step, tol)
     if not _inside(params, max_condition, np.zeros((1, 2)), theta, z)[0]:
         return 0.0
     phi = 2 * np.pi * np.arange(directions) / directions

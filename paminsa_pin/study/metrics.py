@@ -10,6 +10,7 @@ import numpy as np
 
 from .. import trajectory
 from ..exceptions import ParameterError, WorkspaceError
+from ..fast_model import fast_robot
 from ..geometry import NOMINAL_POSE, REGULAR_REGION, regular_mask
 from ..paper.coefficients import balancing_mass
 from ..parameters import PaminsaParameters
@@ -75,7 +76,8 @@ def _draw(n: int, seed: int) -> np.ndarray:
     return poses
 
 
-def evaluate(design: dict, base: PaminsaParameters | None = None, *, poses: PoseSample = DEFAULT_POSES) -> dict:
+def evaluate(design: dict, base: PaminsaParameters | None = None, *, poses: PoseSample = DEFAULT_POSES,
+             fast: bool = True) -> dict:
     """Evaluate one design: a dict of metrics (SI units), one row of the study's table.
 
     Parameters
@@ -88,6 +90,11 @@ def evaluate(design: dict, base: PaminsaParameters | None = None, *, poses: Pose
         The parameter set the design modifies (default: the paper's).
     poses : PoseSample
         The study's fixed sample of the regular test region (default 1000 poses, seed 0).
+    fast : bool
+        Build the machine from its topology's template (:func:`paminsa_pin.fast_model.fast_robot`)
+        and search the singularity-free radius by the compiled route (the default), or by the
+        xacro expansion and the vectorized route; the metrics agree to round-off
+        (``tests/test_fast_model.py``).
 
     Returns
     -------
@@ -134,7 +141,7 @@ def evaluate(design: dict, base: PaminsaParameters | None = None, *, poses: Pose
         row.update(status="invalid", error=str(exc))
     else:
         try:
-            row.update(_metrics(_design.balanced(design, params), poses.poses()))
+            row.update(_metrics(_design.balanced(design, params), poses.poses(), fast))
         except Exception as exc:
             row.update(status="failed", error=f"{type(exc).__name__}: {exc}")
     if row["status"] != "ok":
@@ -143,8 +150,8 @@ def evaluate(design: dict, base: PaminsaParameters | None = None, *, poses: Pose
     return row
 
 
-def _metrics(params: PaminsaParameters, poses: np.ndarray) -> dict:
-    robot = Paminsa(params)
+def _metrics(params: PaminsaParameters, poses: np.ndarray, fast: bool = True) -> dict:
+    robot = fast_robot(params) if fast else Paminsa(params)
     unbalanced = params.replace(counterweights=(None, None, None))
     covered = poses[regular_mask(params, poses, robot.max_condition, working_mode="nominal")]
     if len(covered) == 0:
@@ -163,7 +170,8 @@ def _metrics(params: PaminsaParameters, poses: np.ndarray) -> dict:
         "peak_dynamic_torque": float(np.abs(tau_d[:, :3]).max()),
         "rms_dynamic_torque": float(np.sqrt(np.mean(tau_d[:, :3] ** 2, axis=0)).max()),
         "peak_dynamic_force": float(np.abs(tau_d[:, 3]).max()),
-        "singularity_free_radius": singularity_free_radius(params, robot.max_condition, *FIG3_PLANE),
+        "singularity_free_radius": singularity_free_radius(params, robot.max_condition, *FIG3_PLANE,
+                                                           method="compiled" if fast else "vectorized"),
     }
     bad = [name for name, value in metrics.items() if not np.isfinite(value)]
     if bad:
