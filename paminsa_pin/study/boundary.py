@@ -32,7 +32,10 @@ from .._kernel import _jit
 from ..geometry import kernel_parameters, nominal_sign, regular_mask
 from ..parameters import PaminsaParameters
 
-METHODS = ("compiled", "vectorized")
+METHODS = ("refined", "compiled", "vectorized")
+_SUBSAMPLE = 4  # the refined route's first pass: every 4th ray
+_MINIMA = 9  # smallest local minima of that pass (3 per basin: 3-fold symmetric machine) whose neighbours are marched
+_MARCH = 4  # its march step, in steps
 
 _BLOCK = 32  # radii marched at once along every ray still inside
 _REFINE = 65  # rays between the neighbours of the best one
@@ -129,14 +132,16 @@ def _condition(grad):
 
 @_jit
 def _compiled_crossings(par, max_cond, nominal, phi, theta, z, step, tol, n_steps, best):
-    """The smallest last-inside radius over the rays phi (rad), m, and the first ray giving it (−1
-    if none is below the bound ``best``, inf for none). Each ray: march by ``step`` to its first
-    pose outside (stopping early once the ray is known inside beyond ``best``), then bisect that
+    """The smallest last-inside radius over the rays phi (rad), m, the first ray giving it (−1 if
+    none is below the bound ``best``, inf for none) and each ray's last-inside radius (a lower
+    bound ≥ ``best`` for a ray stopped early). Each ray: march by ``step`` to its first pose
+    outside (stopping early once the ray is known inside beyond ``best``), then bisect that
     crossing to ``tol``."""
     p, zeros = np.empty(4), np.zeros(4)
     legs, grad = np.empty((3, _kernel.NF)), np.empty((_kernel.NSOURCES, 4))
     acc = np.empty(_kernel.NSOURCES)
     first = -1
+    last = np.empty(phi.shape[0])
     for i in range(phi.shape[0]):
         c, s = math.cos(phi[i]), math.sin(phi[i])
         lo, hi = 0.0, math.inf
@@ -150,6 +155,7 @@ def _compiled_crossings(par, max_cond, nominal, phi, theta, z, step, tol, n_step
                 hi = r
                 break
         if not math.isfinite(hi) or lo >= best:
+            last[i] = lo
             if lo < best:
                 best, first = lo, i
             continue
@@ -159,9 +165,10 @@ def _compiled_crossings(par, max_cond, nominal, phi, theta, z, step, tol, n_step
                 lo = mid
             else:
                 hi = mid
+        last[i] = lo
         if lo < best:
             best, first = lo, i
-    return best, first
+    return best, first, last
 
 
 def _compiled_radius(params, max_condition, theta, z, directions, step, tol) -> float:
@@ -171,16 +178,44 @@ def _compiled_radius(params, max_condition, theta, z, directions, step, tol) -> 
     r_max = params.R_b + params.R_pl + params.l_B4 + params.l_B8
     n_steps = (math.ceil(r_max / step) // _BLOCK) * _BLOCK + _BLOCK  # the vectorized march's last radius
     phi = 2 * np.pi * np.arange(directions) / directions
-    best, first = _compiled_crossings(par, float(max_condition), nominal, phi, theta, z, step, tol, n_steps, math.inf)
+    best, first, _ = _compiled_crossings(par, float(max_condition), nominal, phi, theta, z, step, tol, n_steps,
+                                         math.inf)
     width = 2 * np.pi / directions  # the refinement of the vectorized route, about the same best ray
     near = phi[first] + np.linspace(-width, width, _REFINE)
     return float(min(best, _compiled_crossings(par, float(max_condition), nominal, near, theta, z, step, tol,
                                                 n_steps, best)[0]))
 
 
+def _refined_radius(params, max_condition, theta, z, directions, step, tol) -> float:
+    """The refined route (module doc): every ``_SUBSAMPLE``-th ray, windows of the grid's rays
+    about the smallest local minima, then the 65 refinement rays; marched by ``_MARCH`` steps."""
+    if not _inside(params, max_condition, np.zeros((1, 2)), theta, z)[0]:
+        return 0.0
+    par, nominal = kernel_parameters(params), nominal_sign(params)
+    march = _MARCH * step
+    r_max = params.R_b + params.R_pl + params.l_B4 + params.l_B8
+    n_steps = math.ceil(r_max / march) + 1
+    head = (par, float(max_condition), nominal)
+    phi = 2 * np.pi * np.arange(directions) / directions
+    known = np.full(directions, np.inf)
+    coarse = np.arange(0, directions, _SUBSAMPLE)
+    known[coarse] = _compiled_crossings(*head, phi[coarse], theta, z, march, tol, n_steps, math.inf)[2]
+    r, n = known[coarse], len(coarse)
+    minima = sorted((i for i in range(n) if r[i] <= r[i - 1] and r[i] <= r[(i + 1) % n]), key=lambda i: r[i])
+    window = np.unique([(coarse[i] + d) % directions for i in minima[:_MINIMA]
+                        for d in range(1 - _SUBSAMPLE, _SUBSAMPLE) if d])
+    window = window[~np.isfinite(known[window])]
+    known[window] = _compiled_crossings(*head, phi[window], theta, z, march, tol, n_steps, float(r.min()))[2]
+    first = int(np.argmin(known))
+    width = 2 * np.pi / directions
+    near = phi[first] + np.linspace(-width, width, _REFINE)
+    best = float(known[first])
+    return float(min(best, _compiled_crossings(*head, near, theta, z, march, tol, n_steps, best)[0]))
+
+
 def singularity_free_radius(params: PaminsaParameters, max_condition: float, theta: float = np.pi / 3,
                             z: float = -0.3, *, directions: int = 360, step: float = 0.004,
-                            tol: float = 1e-7, method: str = "compiled") -> float:
+                            tol: float = 1e-7, method: str = "refined") -> float:
     """Radius of the largest singularity-free disc around (x, y) = (0, 0) at (θ, z), m.
 
     Parameters
@@ -207,6 +242,8 @@ def singularity_free_radius(params: PaminsaParameters, max_condition: float, the
     """
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    if method == "refined":
+        return _refined_radius(params, max_condition, theta, z, directions, step, tol)
     if method == "compiled":
         return _compiled_radius(params, max_condition, theta, z, directions, step, tol)
     if not _inside(params, max_condition, np.zeros((1, 2)), theta, z)[0]:
