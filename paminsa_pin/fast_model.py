@@ -236,7 +236,7 @@ class FastPaminsa(Paminsa):
         self.mobility = mobility(self, kinematics.tree_configurations(self, NOMINAL_POSE[None])[0])
 
     def __reduce__(self):
-        return fast_robot, (self.params, self.max_condition)
+        return _rebuild, (self.params, self.max_condition)
 
     def _built(self, name: str):
         """The lazily built attribute ``name`` (built once, under a lock: threads may share the machine)."""
@@ -262,6 +262,11 @@ class FastPaminsa(Paminsa):
     def collision_model(self) -> pin.GeometryModel:
         """The collision geometry (built from the URDF on first use)."""
         return self._built("collision_model")
+
+
+def _rebuild(params: PaminsaParameters, max_condition: float) -> FastPaminsa:
+    """Unpickling: the machine built again from its parameters, by the template route."""
+    return FastPaminsa(params, max_condition=max_condition)
 
 
 def fast_robot(params: PaminsaParameters | None = None, *, max_condition: float = 1e4) -> FastPaminsa:

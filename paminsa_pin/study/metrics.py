@@ -8,7 +8,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from .. import trajectory
+from .. import dexterity, trajectory
 from ..exceptions import ParameterError, WorkspaceError
 from ..fast_model import fast_robot
 from ..geometry import NOMINAL_POSE, REGULAR_REGION, regular_mask
@@ -20,6 +20,10 @@ from .boundary import singularity_free_radius
 
 #: the plane of the paper's Fig. 3, where ``singularity_free_radius`` is measured: θ (rad), z (m)
 FIG3_PLANE = (np.pi / 3, -0.3)
+
+#: the shaking wrench is sampled at every 4th sample of the 1 kHz paper-like trajectory (250 Hz:
+#: its peaks move by less than 1e-4 relative against 1 kHz, ``tests/test_study.py``)
+SHAKING_EVERY = 4
 
 #: metric columns (after design_id, status, error and the design variables): name → (unit, meaning)
 METRICS: dict[str, tuple[str, str]] = {
@@ -34,6 +38,9 @@ METRICS: dict[str, tuple[str, str]] = {
     "rms_dynamic_torque": ("N·m", "largest RMS over time of τ1, τ2, τ3 along it"),
     "peak_dynamic_force": ("N", "max |f4| along it"),
     "singularity_free_radius": ("m", "largest singularity-free disc around (0, 0) at θ = 60°, z = −0.3 m"),
+    "peak_shaking_force": ("N", "max |F| of the shaking force (−dP/dt) along the paper-like trajectory"),
+    "peak_shaking_moment": ("N·m", "max |M_O| of the shaking moment (−dH_O/dt) about the base origin along it"),
+    "gci": ("1", "global conditioning index: mean κ⁻¹ of J_L over the covered poses"),
     "evaluation_s": ("s", "wall time of the evaluation"),
 }
 
@@ -92,7 +99,7 @@ def evaluate(design: dict, base: PaminsaParameters | None = None, *, poses: Pose
         The study's fixed sample of the regular test region (default 1000 poses, seed 0).
     fast : bool
         Build the machine from its topology's template (:func:`paminsa_pin.fast_model.fast_robot`)
-        and search the singularity-free radius by the compiled route (the default), or by the
+        and search the singularity-free radius by the refined route (the default), or by the
         xacro expansion and the vectorized route; the metrics agree to round-off
         (``tests/test_fast_model.py``).
 
@@ -116,6 +123,13 @@ def evaluate(design: dict, base: PaminsaParameters | None = None, *, poses: Pose
           efforts from ``robot.inverse_dynamics``: ``peak_dynamic_torque`` [N·m] max |τ1..3|,
           ``rms_dynamic_torque`` [N·m] the largest of the three RMS over time of τ1, τ2, τ3,
           ``peak_dynamic_force`` [N] max |f4|;
+        - along the same trajectory sampled at 250 Hz (every 4th sample), the shaking wrench (``robot.shaking_wrench``: −dP/dt, −dH_O/dt,
+          world axes, moment about the base origin): ``peak_shaking_force`` [N] max |F| (all
+          three components), ``peak_shaking_moment`` [N·m] max |M_O|;
+        - ``gci`` [1]: the global conditioning index, the mean over the covered poses of κ⁻¹ of the
+          dimensionless actuation Jacobian (:func:`paminsa_pin.dexterity.inverse_condition`,
+          characteristic length the platform radius): every design is averaged over the same
+          sample (common random numbers), about ±0.005 from the region's true mean with 1000 poses;
         - ``singularity_free_radius`` [m]: the largest disc around (x, y) = (0, 0) at θ = 60°,
           z = −0.3 m in the nominal working mode, regular and assemblable (the Fig.-3 boundary;
           :func:`~paminsa_pin.study.boundary.singularity_free_radius`, to 1e-7 m);
@@ -159,6 +173,8 @@ def _metrics(params: PaminsaParameters, poses: np.ndarray, fast: bool = True) ->
     tau_s = robot.static_torques(covered)
     traj = trajectory.paper_like(params)
     tau_d = robot.inverse_dynamics(traj.pose, traj.pose_dot, traj.pose_ddot)
+    every = slice(None, None, SHAKING_EVERY)
+    shaking = robot.shaking_wrench(traj.pose[every], traj.pose_dot[every], traj.pose_ddot[every])
     metrics = {
         "moving_mass": robot.total_mass,
         "balancing_mass_joint7": balancing_mass(unbalanced, "joint7"),
@@ -171,7 +187,10 @@ def _metrics(params: PaminsaParameters, poses: np.ndarray, fast: bool = True) ->
         "rms_dynamic_torque": float(np.sqrt(np.mean(tau_d[:, :3] ** 2, axis=0)).max()),
         "peak_dynamic_force": float(np.abs(tau_d[:, 3]).max()),
         "singularity_free_radius": singularity_free_radius(params, robot.max_condition, *FIG3_PLANE,
-                                                           method="compiled" if fast else "vectorized"),
+                                                           method="refined" if fast else "vectorized"),
+        "peak_shaking_force": float(np.linalg.norm(shaking[:, :3], axis=1).max()),
+        "peak_shaking_moment": float(np.linalg.norm(shaking[:, 3:], axis=1).max()),
+        "gci": float(np.mean(dexterity.inverse_condition(robot, covered))),
     }
     bad = [name for name, value in metrics.items() if not np.isfinite(value)]
     if bad:
