@@ -178,8 +178,10 @@ def fast_model(params: PaminsaParameters) -> pin.Model:
     """The Pinocchio tree of ``params`` from its topology's template, equal to the xacro route's
     ``pin.buildModelFromXML`` (gravity (0, 0, −g) set as :class:`~paminsa_pin.model.PaminsaModel` sets it)."""
     tpl = _cached_template(topology(params))
-    origins, inertials, limits = urdf_numbers(params)
     m = pin.Model(tpl.robot.model)
+    if params == tpl.robot.params:  # the template's own set (the paper's for no counterweights): its model
+        return m
+    origins, inertials, limits = urdf_numbers(params)
     # joint placements: the parent frame's placement times the joint's origin (the parser's product)
     for name, j in tpl.joint_ids.items():
         parent = m.frames[tpl.joint_parent_frame[name]].placement

@@ -31,6 +31,8 @@ from paminsa_pin.geometry import REGULAR_REGION, regular_mask
 from paminsa_pin.study import runner
 from paminsa_pin.study.boundary import singularity_free_radius
 from paminsa_pin.study.config import load_study
+from paminsa_pin.study.design import resolve
+from paminsa_pin.study.metrics import SHAKING_EVERY
 from paminsa_pin.study.store import read_metadata
 from paminsa_pin.study.summary import pareto_front, write_summary
 
@@ -197,6 +199,27 @@ def test_paper_reference_values():
     assert (row["m4_static_force_min"], row["m4_static_force_max"]) == (tau_s[:, 3].min(), tau_s[:, 3].max())
     assert row["design_id"] == hashlib.sha256(robot.params.to_toml_string().encode()).hexdigest()[:16]
     assert study.evaluate({"k": 3.0})["design_id"] == row["design_id"]  # the same parameter set
+    # the new metrics: the shaking wrench along the trajectory at 250 Hz, the GCI over the covered poses
+    every = slice(None, None, SHAKING_EVERY)
+    w = robot.shaking_wrench(traj.pose[every], traj.pose_dot[every], traj.pose_ddot[every])
+    assert row["peak_shaking_force"] == np.linalg.norm(w[:, :3], axis=1).max()
+    assert row["peak_shaking_moment"] == np.linalg.norm(w[:, 3:], axis=1).max()
+    assert row["gci"] == np.mean(pp.dexterity.inverse_condition(robot, poses))
+    assert 0 < row["gci"] < 1
+
+
+def test_shaking_peaks_at_250_hz_are_those_at_1_khz():
+    """The study samples the shaking wrench every 4th sample of the 1 kHz trajectory: its peaks
+    move by less than 1e-4 relative (three designs, balanced or not)."""
+    for design in ({}, {"balance": "joint7"}, {"k": 2.6, "l_B4": 0.58}):
+        params = resolve(design, pp.PaminsaParameters.paper())
+        robot = pp.Paminsa(params)
+        traj = pp.trajectory.paper_like(params)
+        w = robot.shaking_wrench(traj.pose, traj.pose_dot, traj.pose_ddot)
+        row = study.evaluate(design)
+        full_f, full_m = np.linalg.norm(w[:, :3], axis=1).max(), np.linalg.norm(w[:, 3:], axis=1).max()
+        assert row["peak_shaking_force"] <= full_f and row["peak_shaking_force"] == pytest.approx(full_f, rel=1e-4)
+        assert row["peak_shaking_moment"] <= full_m and row["peak_shaking_moment"] == pytest.approx(full_m, rel=1e-4)
 
 
 def test_balanced_design_cancels_the_static_torques():
