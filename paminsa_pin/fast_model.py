@@ -131,23 +131,31 @@ def _representative(topo: Topology) -> PaminsaParameters:
 
 
 class _Template:
-    """The xacro route's machine of one topology and how its model is rewritten per parameter set."""
+    """The xacro route's machine of one topology and the plan by which its model is rewritten per
+    parameter set: which joint and frame placements depend on which origin, and the order in
+    which the parser lumped every link's inertia into its joint (the order of the frames)."""
 
     def __init__(self, topo: Topology):
         self.robot = Paminsa(_representative(topo))
         m = self.robot.model
-        # the parser's lumping: per frame (in order), which link's inertia it adds to which joint
+        frames = list(m.frames)
         self.joint_ids = {m.names[j]: j for j in range(1, m.njoints)}
-        self.joint_parent_frame = {}
-        for frame in m.frames:
-            if frame.type == pin.FrameType.JOINT:
-                self.joint_parent_frame[frame.name] = frame.parentFrame
+        self.joint_frame_parent = {f.name: f.parentFrame for f in frames if f.type == pin.FrameType.JOINT}
         self.joint_rotation = {name: m.jointPlacements[j].rotation.copy() for name, j in self.joint_ids.items()}
-        self.body_link = {}  # joint name → the link its body frame names (the joint's own link)
-        for frame in m.frames:
-            if frame.type == pin.FrameType.BODY and m.frames[frame.parentFrame].type == pin.FrameType.JOINT:
-                self.body_link[m.frames[frame.parentFrame].name] = frame.name
         self.q_limits = {name: m.idx_qs[j] for name, j in self.joint_ids.items()}
+        # the frames in order: ("joint", joint id, its own link or None) for a joint frame's body,
+        # ("fixed", frame, parent frame, parent joint, link) for a fixed joint, ("body", frame,
+        # parent frame) for the body frame after a fixed joint
+        self.plan: list[tuple] = []
+        for f, frame in enumerate(frames):
+            parent = frames[frame.parentFrame]
+            if frame.type == pin.FrameType.BODY and parent.type == pin.FrameType.JOINT:
+                self.plan.append(("joint", frame.parentJoint, frame.name))
+            elif frame.type == pin.FrameType.FIXED_JOINT and frame.name.endswith("_fixed"):  # not the universe
+                self.plan.append(("fixed", f, frame.parentFrame, frame.parentJoint, frame.name[: -len("_fixed")]))
+            elif frame.type == pin.FrameType.BODY and frame.parentFrame > 0:
+                self.plan.append(("body", f, frame.parentFrame))
+        self.placements = [f.placement for f in frames]  # the frames that do not move with the parameters
 
 
 @functools.cache
@@ -163,6 +171,9 @@ def _cached_template(topo: Topology) -> _Template:
         return _template(topo)
 
 
+_EYE3 = np.eye(3)
+
+
 def _link_inertia(entry: tuple | None) -> pin.Inertia:
     """A link's inertia as the URDF parser converts an ``<inertial>`` (mass kg, centre of mass m,
     diagonal kg·m²): Pinocchio's inertia, added to a zero one (the parser's accumulation)."""
@@ -170,42 +181,45 @@ def _link_inertia(entry: tuple | None) -> pin.Inertia:
     if entry is None:  # a link without <inertial>
         return Y
     mass, com, diag = entry
-    Y += pin.Inertia(float(mass), np.array(com, dtype=float), np.diag(np.array(diag, dtype=float)))
+    Y += pin.Inertia(float(mass), np.array(com, dtype=float), np.diag(diag))
     return Y
 
 
 def fast_model(params: PaminsaParameters) -> pin.Model:
-    """The Pinocchio tree of ``params`` from its topology's template, equal to the xacro route's
-    ``pin.buildModelFromXML`` (gravity (0, 0, −g) set as :class:`~paminsa_pin.model.PaminsaModel` sets it)."""
+    """The Pinocchio tree of ``params`` from its topology's template: the xacro route's
+    ``pin.buildModelFromXML`` (joint and frame placements, frame inertias and limits bit for bit,
+    lumped inertias to round-off), gravity (0, 0, −g) set as :class:`~paminsa_pin.model.PaminsaModel` sets it."""
     tpl = _cached_template(topology(params))
     m = pin.Model(tpl.robot.model)
     if params == tpl.robot.params:  # the template's own set (the paper's for no counterweights): its model
         return m
     origins, inertials, limits = urdf_numbers(params)
-    # joint placements: the parent frame's placement times the joint's origin (the parser's product)
-    for name, j in tpl.joint_ids.items():
-        parent = m.frames[tpl.joint_parent_frame[name]].placement
-        m.jointPlacements[j] = parent * pin.SE3(tpl.joint_rotation[name], np.array(origins[name]))
     for name, (lo, hi) in limits.items():
         iq = tpl.q_limits[name]
         m.lowerPositionLimit[iq], m.upperPositionLimit[iq] = lo, hi
-    # inertias as the parser lumps them: the joint's own link, then the fixed links in frame order
+    placements = list(tpl.placements)
+    identity = pin.SE3.Identity()
     lumped = [pin.Inertia.Zero() for _ in range(m.njoints)]  # Model.appendBodyToJoint: Y_j += placement.act(Y)
-    for name, j in tpl.joint_ids.items():
-        link = tpl.body_link.get(name)
-        if link is not None:
-            lumped[j] += pin.SE3.Identity().act(_link_inertia(inertials.get(link)))
     frames = m.frames
-    for f in range(len(frames)):
-        frame = frames[f]
-        if frame.type == pin.FrameType.FIXED_JOINT and frame.name in origins:
-            link = frame.name[: -len("_fixed")]
-            placement = frames[frame.parentFrame].placement * pin.SE3(np.eye(3), np.array(origins[frame.name]))
-            frame.placement = placement
-            frame.inertia = _link_inertia(inertials.get(link))
-            lumped[frame.parentJoint] += placement.act(frame.inertia)
-        elif frame.type == pin.FrameType.BODY and frame.parentFrame > 0:
-            frame.placement = frames[frame.parentFrame].placement
+    for step in tpl.plan:
+        if step[0] == "joint":  # the joint's own link, appended at the joint frame (identity)
+            lumped[step[1]] += identity.act(_link_inertia(inertials.get(step[2])))
+        elif step[0] == "fixed":
+            _, f, parent, joint, link = step
+            placement = placements[parent] * pin.SE3(_EYE3, np.array(origins[f"{link}_fixed"]))
+            Y = _link_inertia(inertials.get(link))
+            placements[f] = placement
+            frame = frames[f]
+            frame.placement, frame.inertia = placement, Y
+            lumped[joint] += placement.act(Y)
+        else:
+            _, f, parent = step
+            placements[f] = placements[parent]
+            frames[f].placement = placements[parent]
+    # joint placements: the parent frame's placement times the joint's origin (the parser's product)
+    for name, j in tpl.joint_ids.items():
+        parent = placements[tpl.joint_frame_parent[name]]
+        m.jointPlacements[j] = parent * pin.SE3(tpl.joint_rotation[name], np.array(origins[name]))
     for j in range(1, m.njoints):
         m.inertias[j] = lumped[j]
     m.gravity.linear = np.array([0.0, 0.0, -params.g])
@@ -235,7 +249,8 @@ class FastPaminsa(Paminsa):
         self._local = threading.local()
         self._lazy_lock = threading.Lock()
         self._lazy: dict = {}
-        self.mobility = mobility(self, kinematics.tree_configurations(self, NOMINAL_POSE[None])[0])
+        self.mobility = mobility(self, kinematics.tree_configurations(self, NOMINAL_POSE[None])[0],
+                                 self.default_workspace())
 
     def __reduce__(self):
         return _rebuild, (self.params, self.max_condition)

@@ -9,9 +9,11 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from .. import dexterity, trajectory
+from ..cycle import adept_cycle_time
 from ..exceptions import ParameterError, WorkspaceError
 from ..fast_model import fast_robot
 from ..geometry import NOMINAL_POSE, REGULAR_REGION, regular_mask
+from ..limits import ActuatorLimits
 from ..paper.coefficients import balancing_mass
 from ..parameters import PaminsaParameters
 from ..robot import Paminsa
@@ -21,9 +23,13 @@ from .boundary import singularity_free_radius
 #: the plane of the paper's Fig. 3, where ``singularity_free_radius`` is measured: θ (rad), z (m)
 FIG3_PLANE = (np.pi / 3, -0.3)
 
-#: the shaking wrench is sampled at every 4th sample of the 1 kHz paper-like trajectory (250 Hz:
-#: its peaks move by less than 1e-4 relative against 1 kHz, ``tests/test_study.py``)
-SHAKING_EVERY = 4
+#: the paper-like trajectory is sampled at 250 Hz (the dynamic metrics' peaks and RMS move by
+#: less than 1e-4 relative against its 1 kHz default, ``tests/test_study.py``)
+TRAJECTORY_RATE = 250.0
+
+#: the Adept cycle's timing: TOPP-RA on this many grid intervals (the duration is 0.6 % above that
+#: of the default 64 intervals for the paper's set, at 40 % of the cost: docs/study.md)
+CYCLE_INTERVALS = 32
 
 #: metric columns (after design_id, status, error and the design variables): name → (unit, meaning)
 METRICS: dict[str, tuple[str, str]] = {
@@ -38,6 +44,8 @@ METRICS: dict[str, tuple[str, str]] = {
     "rms_dynamic_torque": ("N·m", "largest RMS over time of τ1, τ2, τ3 along it"),
     "peak_dynamic_force": ("N", "max |f4| along it"),
     "singularity_free_radius": ("m", "largest singularity-free disc around (0, 0) at θ = 60°, z = −0.3 m"),
+    "cycle_time": ("s", "Adept cycle (25/305/25 mm, z = −0.45 m), time-optimal under ActuatorLimits.default()"),
+    "picks_per_minute": ("1/min", "60 / cycle_time"),
     "peak_shaking_force": ("N", "max |F| of the shaking force (−dP/dt) along the paper-like trajectory"),
     "peak_shaking_moment": ("N·m", "max |M_O| of the shaking moment (−dH_O/dt) about the base origin along it"),
     "gci": ("1", "global conditioning index: mean κ⁻¹ of J_L over the covered poses"),
@@ -119,13 +127,20 @@ def evaluate(design: dict, base: PaminsaParameters | None = None, *, poses: Pose
           (cond ≤ the robot's ``max_condition``) and in the nominal working mode (that of H0);
         - over those covered poses: ``max_static_torque`` [N·m] max |τ1..3|,
           ``m4_static_force_min`` and ``m4_static_force_max`` [N];
-        - along the design's own ``trajectory.paper_like(p)`` (rest to rest, 1 m/s² peak),
+        - along the design's own ``trajectory.paper_like(p, rate=250)`` (rest to rest, 1 m/s² peak,
+          sampled at :data:`TRAJECTORY_RATE` = 250 Hz),
           efforts from ``robot.inverse_dynamics``: ``peak_dynamic_torque`` [N·m] max |τ1..3|,
           ``rms_dynamic_torque`` [N·m] the largest of the three RMS over time of τ1, τ2, τ3,
           ``peak_dynamic_force`` [N] max |f4|;
-        - along the same trajectory sampled at 250 Hz (every 4th sample), the shaking wrench (``robot.shaking_wrench``: −dP/dt, −dH_O/dt,
+        - along the same trajectory, the shaking wrench (``robot.shaking_wrench``: −dP/dt, −dH_O/dt,
           world axes, moment about the base origin): ``peak_shaking_force`` [N] max |F| (all
           three components), ``peak_shaking_moment`` [N·m] max |M_O|;
+        - ``cycle_time`` [s]: the Adept cycle (:func:`paminsa_pin.cycle.adept_cycle_time`, its default
+          path: 25 mm up, 305 mm across, 25 mm down and back at z = −0.45 m, no payload, no dwell)
+          timed time-optimally under :meth:`~paminsa_pin.ActuatorLimits.default` by TOPP-RA on
+          :data:`CYCLE_INTERVALS` grid intervals, and ``picks_per_minute`` [1/min] = 60/cycle_time;
+          a design that cannot do the cycle (the path leaves its workspace, an actuator cannot hold
+          the platform) is a failed row;
         - ``gci`` [1]: the global conditioning index, the mean over the covered poses of κ⁻¹ of the
           dimensionless actuation Jacobian (:func:`paminsa_pin.dexterity.inverse_condition`,
           characteristic length the platform radius): every design is averaged over the same
@@ -171,10 +186,10 @@ def _metrics(params: PaminsaParameters, poses: np.ndarray, fast: bool = True) ->
     if len(covered) == 0:
         raise WorkspaceError(f"the design covers none of the {len(poses)} poses of the regular test region")
     tau_s = robot.static_torques(covered)
-    traj = trajectory.paper_like(params)
+    traj = trajectory.paper_like(params, rate=TRAJECTORY_RATE)
     tau_d = robot.inverse_dynamics(traj.pose, traj.pose_dot, traj.pose_ddot)
-    every = slice(None, None, SHAKING_EVERY)
-    shaking = robot.shaking_wrench(traj.pose[every], traj.pose_dot[every], traj.pose_ddot[every])
+    shaking = robot.shaking_wrench(traj.pose, traj.pose_dot, traj.pose_ddot)
+    cycle = adept_cycle_time(robot, ActuatorLimits.default(), method="time_optimal", intervals=CYCLE_INTERVALS)
     metrics = {
         "moving_mass": robot.total_mass,
         "balancing_mass_joint7": balancing_mass(unbalanced, "joint7"),
@@ -188,6 +203,8 @@ def _metrics(params: PaminsaParameters, poses: np.ndarray, fast: bool = True) ->
         "peak_dynamic_force": float(np.abs(tau_d[:, 3]).max()),
         "singularity_free_radius": singularity_free_radius(params, robot.max_condition, *FIG3_PLANE,
                                                            method="refined" if fast else "vectorized"),
+        "cycle_time": float(cycle.duration),
+        "picks_per_minute": float(cycle.picks_per_minute),
         "peak_shaking_force": float(np.linalg.norm(shaking[:, :3], axis=1).max()),
         "peak_shaking_moment": float(np.linalg.norm(shaking[:, 3:], axis=1).max()),
         "gci": float(np.mean(dexterity.inverse_condition(robot, covered))),
