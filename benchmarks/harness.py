@@ -495,6 +495,44 @@ def bench_study(c: Context) -> list[dict]:
     ]
 
 
+def bench_design(c: Context) -> list[dict]:
+    """One ``study.evaluate`` (every metric, cycle time, shaking and GCI included) in bare rnea.
+
+    Fresh designs each repetition (a random sample of k, l_B4 and the balancing option; the
+    templates of the three topologies warm), serial, in this process; the baseline is measured
+    before and after each repetition and averaged (the shared machine's speed drifts). The
+    xacro route (``fast=False``: the xacro expanded per design, the numpy radius search) is a
+    context item, on fewer designs.
+    """
+    from paminsa_pin import study
+
+    space = study.DesignSpace(ranges={"k": (2.5, 4.0), "l_B4": (0.55, 0.70)},
+                              choices={"balance": ["none", "joint7", "B3:0.05"]})
+    for design in space.sample(6, method="random", seed=999):  # templates, compiled kernels, toppra warm
+        study.evaluate(design)
+    n, reps = (4, 3) if c.quick else (12, 5)
+
+    def per_design(fast: bool, count: int, seed: int) -> float:
+        designs = space.sample(count, method="random", seed=seed)
+        base = c.rnea
+        t0 = time.perf_counter()
+        for design in designs:
+            study.evaluate(design, fast=fast)
+        t = (time.perf_counter() - t0) / count
+        return t / ((base + c.rnea) / 2), t
+
+    fast = [per_design(True, n, rep) for rep in range(reps)]
+    xacro = [per_design(False, 2, 100 + rep) for rep in range(2 if c.quick else 3)]
+    ratio, seconds = statistics.median(r for r, _ in fast), statistics.median(t for _, t in fast)
+    xratio, xseconds = statistics.median(r for r, _ in xacro), statistics.median(t for _, t in xacro)
+    return [
+        item("study.evaluate, one design (fast path: template model, refined radius)", seconds, "s", ratio,
+             "bare pin.rnea", "<= 1e4", designs=n, repeats=reps, ratios=[r for r, _ in fast]),
+        item("study.evaluate, one design (xacro route, vectorized radius)", xseconds, "s", xratio, "bare pin.rnea",
+             None, speedup=xratio / ratio),
+    ]
+
+
 def bench_memory(c: Context) -> list[dict]:
     exe = shutil.which("paminsa")
     cmd = [exe] if exe else [sys.executable, "-m", "paminsa_pin.cli"]
@@ -534,6 +572,7 @@ ITEMS = [
     ("context", bench_context),
     ("naive", bench_naive),
     ("study", bench_study),
+    ("design", bench_design),
     ("memory", bench_memory),
 ]
 

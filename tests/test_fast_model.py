@@ -25,7 +25,7 @@ from paminsa_pin.fast_model import FastPaminsa, fast_robot, topology
 from paminsa_pin.geometry import NOMINAL_POSE, regular_mask, regular_region_poses
 from paminsa_pin.parameters import INERTIAS, LENGTHS, MASSES, Counterweight, PaminsaParameters
 from paminsa_pin.study import DesignSpace, evaluate
-from paminsa_pin.study.boundary import singularity_free_radius
+from paminsa_pin.study.boundary import regular_nominal_mask, singularity_free_radius
 from paminsa_pin.study.metrics import DEFAULT_POSES, FIG3_PLANE, METRICS
 
 INERTIA_RTOL = 1e-15  # the parser's lumping order (module doc)
@@ -207,6 +207,24 @@ def test_compiled_radius_equals_the_vectorized_route():
         a = singularity_free_radius(p, 1e4, *FIG3_PLANE, method="compiled")
         b = singularity_free_radius(p, 1e4, *FIG3_PLANE, method="vectorized")
         assert abs(a - b) <= 1e-12, (a, b)
+
+
+def test_compiled_coverage_mask_is_regular_mask():
+    """The study's compiled test of a pose against geometry.regular_mask (nominal mode): the same
+    decision for every pose of the pose sample and of a box four times wider (θ up to ±92°, past
+    the planar singularity, legs folded and stretched), 200 designs."""
+    rng = np.random.default_rng(3)
+    wide = np.column_stack([rng.uniform(-0.4, 0.4, 2000), rng.uniform(-0.4, 0.4, 2000),
+                            rng.uniform(-1.6, 1.6, 2000), rng.uniform(-0.9, 0.0, 2000)])
+    inside = 0
+    for p in DESIGNS:
+        for poses in (DEFAULT_POSES.poses(), wide):
+            mask = regular_nominal_mask(p, poses, 1e4)
+            assert np.array_equal(mask, regular_mask(p, poses, 1e4, working_mode="nominal"))
+            inside += mask.sum()
+    assert 0.2 < inside / (len(DESIGNS) * 3000) < 0.95  # both outcomes well represented
+    with pytest.raises(ValueError, match="shape"):
+        regular_nominal_mask(DESIGNS[0], np.zeros((3, 3)), 1e4)
 
 
 def test_radius_methods_are_checked():

@@ -171,6 +171,32 @@ def _compiled_crossings(par, max_cond, nominal, phi, theta, z, step, tol, n_step
     return best, first, last
 
 
+@_jit
+def _inside_batch(par, max_cond, nominal, poses, r_b, r_pl):
+    """:func:`_inside_pose` of poses (N, 4), with the orientation test (R_b cos θ > R_pl): bool (N,)."""
+    p, zeros = np.empty(4), np.zeros(4)
+    legs, grad = np.empty((3, _kernel.NF)), np.empty((_kernel.NSOURCES, 4))
+    acc = np.empty(_kernel.NSOURCES)
+    out = np.empty(poses.shape[0], dtype=np.bool_)
+    for i in range(poses.shape[0]):
+        x, y, th, z = poses[i, 0], poses[i, 1], poses[i, 2], poses[i, 3]
+        out[i] = math.cos(th) * r_b > r_pl and _inside_pose(par, max_cond, nominal, x, y, th, z, p, zeros, legs,
+                                                            grad, acc)
+    return out
+
+
+def regular_nominal_mask(params: PaminsaParameters, poses: np.ndarray, max_condition: float) -> np.ndarray:
+    """:func:`~paminsa_pin.geometry.regular_mask` with ``working_mode="nominal"``, compiled: which
+    poses (N, 4) (m, m, rad, m) are assemblable, regular (cond ≤ ``max_condition``) and in the
+    nominal working mode, bool (N,). The same test pose by pose (the condition number in closed
+    form where the kernel's bound does not decide), several times cheaper."""
+    poses = np.ascontiguousarray(poses, dtype=float)
+    if poses.ndim != 2 or poses.shape[1] != 4:
+        raise ValueError(f"poses must have shape (N, 4), got {poses.shape}")
+    return _inside_batch(kernel_parameters(params), float(max_condition), nominal_sign(params), poses,
+                         float(params.R_b), float(params.R_pl))
+
+
 def _compiled_radius(params, max_condition, theta, z, directions, step, tol) -> float:
     if not _inside(params, max_condition, np.zeros((1, 2)), theta, z)[0]:
         return 0.0

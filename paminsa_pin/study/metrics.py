@@ -18,7 +18,7 @@ from ..paper.coefficients import balancing_mass
 from ..parameters import PaminsaParameters
 from ..robot import Paminsa
 from . import design as _design
-from .boundary import singularity_free_radius
+from .boundary import regular_nominal_mask, singularity_free_radius
 
 #: the plane of the paper's Fig. 3, where ``singularity_free_radius`` is measured: θ (rad), z (m)
 FIG3_PLANE = (np.pi / 3, -0.3)
@@ -182,7 +182,9 @@ def evaluate(design: dict, base: PaminsaParameters | None = None, *, poses: Pose
 def _metrics(params: PaminsaParameters, poses: np.ndarray, fast: bool = True) -> dict:
     robot = fast_robot(params) if fast else Paminsa(params)
     unbalanced = params.replace(counterweights=(None, None, None))
-    covered = poses[regular_mask(params, poses, robot.max_condition, working_mode="nominal")]
+    mask = (regular_nominal_mask(params, poses, robot.max_condition) if fast else
+            regular_mask(params, poses, robot.max_condition, working_mode="nominal"))
+    covered = poses[mask]
     if len(covered) == 0:
         raise WorkspaceError(f"the design covers none of the {len(poses)} poses of the regular test region")
     tau_s = robot.static_torques(covered)
