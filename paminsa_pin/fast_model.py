@@ -12,10 +12,13 @@ in the same order of operations (``urdf/leg.xacro``, ``urdf/paminsa.urdf.xacro``
 Pinocchio's URDF parser lumps them (a link's inertia moved by its frame's placement and added to
 its joint's, in the parser's order, which is the order of the template's frames).
 
-The xacro stays the one description of the machine: ``tests/test_fast_model.py`` checks that the
-fast model equals the xacro route's (``pin.Model.__eq__``: every joint placement, inertia, frame,
-limit, bit for bit) and that its closures, kinematics and study metrics are identical, on
-random designs of every balancing option. The description (URDF text) and the geometry models
+The xacro stays the one description of the machine: ``tests/test_fast_model.py`` checks on 200
+random designs of every counterweight layout that the fast model's joint placements, frames
+(placements, inertias), limits, closures and index sets equal the xacro route's bit for bit, its
+joints' lumped inertias to 1e-15 relative (the parser sums a joint's links with an order of
+floating-point operations the template does not replay: the last bit or two differ), and the
+machines' results and study metrics to 1e-12 relative (docs/study.md). ``Paminsa(params)`` keeps
+the xacro route; the study uses this one. The description (URDF text) and the geometry models
 are built from the xacro only when asked for (:attr:`FastPaminsa.description`).
 """
 
@@ -32,7 +35,7 @@ from . import kinematics
 from .closures import mobility
 from .description import Description, load_description
 from .geometry import NOMINAL_POSE
-from .parameters import Counterweight, PaminsaParameters
+from .parameters import Counterweight, CounterweightLocation, PaminsaParameters
 from .robot import Paminsa
 
 __all__ = ["FastPaminsa", "fast_robot", "topology", "urdf_numbers"]
@@ -43,7 +46,7 @@ _I_AXIAL, _HINGE = float("1e-05"), float("0.05")
 _LEGS = ((1, "ex1", "ey1", 1), (2, "ex2", "ey2", 4), (3, "ex3", "ey3", 7))
 
 #: the xacro's topology: per leg the counterweight location or None
-Topology = tuple[str | None, str | None, str | None]
+Topology = tuple[CounterweightLocation | None, CounterweightLocation | None, CounterweightLocation | None]
 
 
 def topology(params: PaminsaParameters) -> Topology:
@@ -265,17 +268,17 @@ class FastPaminsa(Paminsa):
                 self._lazy[name] = pin.buildGeomFromUrdfString(self.model, self._lazy["description"].urdf, kind)
             return self._lazy[name]
 
-    @property  # type: ignore[override]
-    def description(self) -> Description:
+    @property
+    def description(self) -> Description:  # type: ignore[override]
         """The URDF text and sidecar (the xacro expanded on first use)."""
         return self._built("description")
 
-    @property  # type: ignore[override]
+    @property
     def visual_model(self) -> pin.GeometryModel:
         """The visual geometry (built from the URDF on first use)."""
         return self._built("visual_model")
 
-    @property  # type: ignore[override]
+    @property
     def collision_model(self) -> pin.GeometryModel:
         """The collision geometry (built from the URDF on first use)."""
         return self._built("collision_model")
@@ -289,8 +292,10 @@ def _rebuild(params: PaminsaParameters, max_condition: float) -> FastPaminsa:
 def fast_robot(params: PaminsaParameters | None = None, *, max_condition: float = 1e4) -> FastPaminsa:
     """The machine of ``params``, built from its topology's template (:class:`FastPaminsa`).
 
-    Equal to ``Paminsa(params, max_condition=max_condition)`` in its model, closures, index sets
-    and every result; about a hundred times cheaper to build once the topology's template exists
-    (the first machine of each counterweight layout expands the xacro).
+    Equal to ``Paminsa(params, max_condition=max_condition)`` in its model (the lumped inertias to
+    round-off, the rest bit for bit), closures, index sets and results (to 1e-12 relative); tens
+    of times cheaper to build once the topology's template exists (the first machine of each
+    counterweight layout expands the xacro). Raises what ``Paminsa`` raises (a machine that does
+    not assemble at H0: :class:`~paminsa_pin.exceptions.WorkspaceError`).
     """
     return FastPaminsa(params, max_condition=max_condition)
