@@ -19,14 +19,14 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from paminsa_pin import Paminsa, balance
+from paminsa_pin import Paminsa, balance, dexterity
 from paminsa_pin.exceptions import ParameterError, WorkspaceError
 from paminsa_pin.fast_model import FastPaminsa, fast_robot, topology
-from paminsa_pin.geometry import NOMINAL_POSE, regular_mask, regular_region_poses
+from paminsa_pin.geometry import NOMINAL_POSE, actuation_jacobian, regular_mask, regular_region_poses
 from paminsa_pin.parameters import INERTIAS, LENGTHS, MASSES, Counterweight, PaminsaParameters
 from paminsa_pin.study import DesignSpace, evaluate
 from paminsa_pin.study.boundary import regular_nominal_mask, singularity_free_radius
-from paminsa_pin.study.metrics import DEFAULT_POSES, FIG3_PLANE, METRICS
+from paminsa_pin.study.metrics import DEFAULT_POSES, FIG3_PLANE, METRICS, _inverse_condition
 
 INERTIA_RTOL = 1e-15  # the parser's lumping order (module doc)
 RESULT_RTOL = 1e-12
@@ -212,16 +212,21 @@ def test_compiled_radius_equals_the_vectorized_route():
 def test_compiled_coverage_mask_is_regular_mask():
     """The study's compiled test of a pose against geometry.regular_mask (nominal mode): the same
     decision for every pose of the pose sample and of a box four times wider (θ up to ±92°, past
-    the planar singularity, legs folded and stretched), 200 designs."""
+    the planar singularity, legs folded and stretched), 200 designs; the actuation Jacobians it
+    returns and the κ⁻¹ the study's GCI takes from them are the geometry's and dexterity's, bit
+    for bit."""
     rng = np.random.default_rng(3)
     wide = np.column_stack([rng.uniform(-0.4, 0.4, 2000), rng.uniform(-0.4, 0.4, 2000),
                             rng.uniform(-1.6, 1.6, 2000), rng.uniform(-0.9, 0.0, 2000)])
     inside = 0
     for p in DESIGNS:
         for poses in (DEFAULT_POSES.poses(), wide):
-            mask = regular_nominal_mask(p, poses, 1e4)
+            mask, J_a = regular_nominal_mask(p, poses, 1e4, jacobians=True)
             assert np.array_equal(mask, regular_mask(p, poses, 1e4, working_mode="nominal"))
+            assert np.array_equal(J_a, actuation_jacobian(p, poses[mask]))  # the study's GCI reuses them
             inside += mask.sum()
+        robot = fast_robot(p)
+        assert np.array_equal(_inverse_condition(J_a, p), dexterity.inverse_condition(robot, wide[mask]))
     assert 0.2 < inside / (len(DESIGNS) * 3000) < 0.95  # both outcomes well represented
     with pytest.raises(ValueError, match="shape"):
         regular_nominal_mask(DESIGNS[0], np.zeros((3, 3)), 1e4)

@@ -32,7 +32,7 @@ from paminsa_pin.study import runner
 from paminsa_pin.study.boundary import singularity_free_radius
 from paminsa_pin.study.config import load_study
 from paminsa_pin.study.design import resolve
-from paminsa_pin.study.metrics import SHAKING_EVERY
+from paminsa_pin.study.metrics import TRAJECTORY_RATE
 from paminsa_pin.study.store import read_metadata
 from paminsa_pin.study.summary import pareto_front, write_summary
 
@@ -186,10 +186,10 @@ def test_paper_reference_values():
     assert row["workspace_coverage"] == 1.0
     robot = pp.Paminsa(pp.PaminsaParameters.paper())
     assert row["moving_mass"] == robot.total_mass
-    traj = pp.trajectory.paper_like(robot.params)
+    traj = pp.trajectory.paper_like(robot.params, rate=TRAJECTORY_RATE)
     tau = robot.inverse_dynamics(traj.pose, traj.pose_dot, traj.pose_ddot)
     assert row["peak_dynamic_torque"] == np.abs(tau[:, :3]).max()
-    rms = max(np.sqrt(np.mean(tau[:, j] ** 2)) for j in range(3))
+    rms = max(np.sqrt(np.trapezoid(tau[:, j] ** 2, traj.t) / traj.t[-1]) for j in range(3))
     assert row["rms_dynamic_torque"] == pytest.approx(rms, rel=1e-14)  # summation order only
     assert row["peak_dynamic_force"] == np.abs(tau[:, 3]).max()
     lo, hi = np.array(REGULAR_REGION).T
@@ -199,27 +199,40 @@ def test_paper_reference_values():
     assert (row["m4_static_force_min"], row["m4_static_force_max"]) == (tau_s[:, 3].min(), tau_s[:, 3].max())
     assert row["design_id"] == hashlib.sha256(robot.params.to_toml_string().encode()).hexdigest()[:16]
     assert study.evaluate({"k": 3.0})["design_id"] == row["design_id"]  # the same parameter set
-    # the new metrics: the shaking wrench along the trajectory at 250 Hz, the GCI over the covered poses
-    every = slice(None, None, SHAKING_EVERY)
-    w = robot.shaking_wrench(traj.pose[every], traj.pose_dot[every], traj.pose_ddot[every])
+    # the new metrics: the shaking wrench along the same trajectory, the GCI over the covered poses,
+    # the Adept cycle timed on the study's grid
+    w = robot.shaking_wrench(traj.pose, traj.pose_dot, traj.pose_ddot)
     assert row["peak_shaking_force"] == np.linalg.norm(w[:, :3], axis=1).max()
     assert row["peak_shaking_moment"] == np.linalg.norm(w[:, 3:], axis=1).max()
     assert row["gci"] == np.mean(pp.dexterity.inverse_condition(robot, poses))
     assert 0 < row["gci"] < 1
+    cycle = pp.cycle.adept_cycle_time(robot, pp.ActuatorLimits.default(), intervals=32)
+    assert row["cycle_time"] == cycle.duration and row["picks_per_minute"] == 60 / cycle.duration
+    assert row["cycle_time"] == pytest.approx(pp.cycle.adept_cycle_time(robot).duration, rel=0.01)  # 64 intervals
 
 
-def test_shaking_peaks_at_250_hz_are_those_at_1_khz():
-    """The study samples the shaking wrench every 4th sample of the 1 kHz trajectory: its peaks
-    move by less than 1e-4 relative (three designs, balanced or not)."""
+def test_trajectory_metrics_at_250_hz_are_those_at_1_khz():
+    """The study samples the paper-like trajectory at 250 Hz: its dynamic and shaking peaks and
+    the RMS over time (trapezoidal rule) move by less than 1e-4 relative against the 1 kHz
+    default (three designs, balanced or not); the plain mean of the 1 kHz samples, the earlier
+    definition of the RMS, is within 0.2 % of it (its end samples weigh 1/N too much)."""
     for design in ({}, {"balance": "joint7"}, {"k": 2.6, "l_B4": 0.58}):
         params = resolve(design, pp.PaminsaParameters.paper())
         robot = pp.Paminsa(params)
         traj = pp.trajectory.paper_like(params)
+        assert traj.t[1] == pytest.approx(1e-3)
+        tau = robot.inverse_dynamics(traj.pose, traj.pose_dot, traj.pose_ddot)
         w = robot.shaking_wrench(traj.pose, traj.pose_dot, traj.pose_ddot)
+        full = {"peak_dynamic_torque": np.abs(tau[:, :3]).max(),
+                "rms_dynamic_torque": np.sqrt(np.trapezoid(tau[:, :3] ** 2, traj.t, axis=0) / traj.t[-1]).max(),
+                "peak_dynamic_force": np.abs(tau[:, 3]).max(),
+                "peak_shaking_force": np.linalg.norm(w[:, :3], axis=1).max(),
+                "peak_shaking_moment": np.linalg.norm(w[:, 3:], axis=1).max()}
         row = study.evaluate(design)
-        full_f, full_m = np.linalg.norm(w[:, :3], axis=1).max(), np.linalg.norm(w[:, 3:], axis=1).max()
-        assert row["peak_shaking_force"] <= full_f and row["peak_shaking_force"] == pytest.approx(full_f, rel=1e-4)
-        assert row["peak_shaking_moment"] <= full_m and row["peak_shaking_moment"] == pytest.approx(full_m, rel=1e-4)
+        for name, value in full.items():
+            assert row[name] == pytest.approx(value, rel=1e-4), name
+        sample_mean = np.sqrt(np.mean(tau[:, :3] ** 2, axis=0)).max()
+        assert row["rms_dynamic_torque"] == pytest.approx(sample_mean, rel=2e-3)
 
 
 def test_balanced_design_cancels_the_static_torques():

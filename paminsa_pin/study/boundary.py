@@ -172,8 +172,9 @@ def _compiled_crossings(par, max_cond, nominal, phi, theta, z, step, tol, n_step
 
 
 @_jit
-def _inside_batch(par, max_cond, nominal, poses, r_b, r_pl):
-    """:func:`_inside_pose` of poses (N, 4), with the orientation test (R_b cos θ > R_pl): bool (N,)."""
+def _inside_batch(par, max_cond, nominal, poses, r_b, r_pl, J_a):
+    """:func:`_inside_pose` of poses (N, 4), with the orientation test (R_b cos θ > R_pl): bool
+    (N,); the actuation Jacobian of the poses inside into J_a (N, 4, 4) (its rows β_k, and 1/k)."""
     p, zeros = np.empty(4), np.zeros(4)
     legs, grad = np.empty((3, _kernel.NF)), np.empty((_kernel.NSOURCES, 4))
     acc = np.empty(_kernel.NSOURCES)
@@ -182,19 +183,30 @@ def _inside_batch(par, max_cond, nominal, poses, r_b, r_pl):
         x, y, th, z = poses[i, 0], poses[i, 1], poses[i, 2], poses[i, 3]
         out[i] = math.cos(th) * r_b > r_pl and _inside_pose(par, max_cond, nominal, x, y, th, z, p, zeros, legs,
                                                             grad, acc)
+        if out[i]:
+            for r in range(3):
+                for j in range(4):
+                    J_a[i, r, j] = grad[4 * r, j]
+                J_a[i, 3, r] = 0.0
+            J_a[i, 3, 3] = 1.0 / par[_kernel._K]
     return out
 
 
-def regular_nominal_mask(params: PaminsaParameters, poses: np.ndarray, max_condition: float) -> np.ndarray:
+def regular_nominal_mask(params: PaminsaParameters, poses: np.ndarray, max_condition: float, *,
+                         jacobians: bool = False):
     """:func:`~paminsa_pin.geometry.regular_mask` with ``working_mode="nominal"``, compiled: which
     poses (N, 4) (m, m, rad, m) are assemblable, regular (cond ≤ ``max_condition``) and in the
     nominal working mode, bool (N,). The same test pose by pose (the condition number in closed
-    form where the kernel's bound does not decide), several times cheaper."""
+    form where the kernel's bound does not decide), several times cheaper. With ``jacobians``,
+    also the actuation Jacobians J_a (M, 4, 4) of the M poses inside (those of
+    :func:`~paminsa_pin.geometry.actuation_jacobian`)."""
     poses = np.ascontiguousarray(poses, dtype=float)
     if poses.ndim != 2 or poses.shape[1] != 4:
         raise ValueError(f"poses must have shape (N, 4), got {poses.shape}")
-    return _inside_batch(kernel_parameters(params), float(max_condition), nominal_sign(params), poses,
-                         float(params.R_b), float(params.R_pl))
+    J_a = np.empty((poses.shape[0], 4, 4))
+    mask = _inside_batch(kernel_parameters(params), float(max_condition), nominal_sign(params), poses,
+                         float(params.R_b), float(params.R_pl), J_a)
+    return (mask, J_a[mask]) if jacobians else mask
 
 
 def _compiled_radius(params, max_condition, theta, z, directions, step, tol) -> float:

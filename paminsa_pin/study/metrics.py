@@ -23,8 +23,8 @@ from .boundary import regular_nominal_mask, singularity_free_radius
 #: the plane of the paper's Fig. 3, where ``singularity_free_radius`` is measured: θ (rad), z (m)
 FIG3_PLANE = (np.pi / 3, -0.3)
 
-#: the paper-like trajectory is sampled at 250 Hz (the dynamic metrics' peaks and RMS move by
-#: less than 1e-4 relative against its 1 kHz default, ``tests/test_study.py``)
+#: the paper-like trajectory is sampled at 250 Hz: the peaks along it and the RMS over time
+#: (trapezoidal rule) move by less than 1e-4 relative against its 1 kHz default (``tests/test_study.py``)
 TRAJECTORY_RATE = 250.0
 
 #: the Adept cycle's timing: TOPP-RA on this many grid intervals (the duration is 0.6 % above that
@@ -41,7 +41,7 @@ METRICS: dict[str, tuple[str, str]] = {
     "m4_static_force_min": ("N", "min of M4's static force over the covered poses"),
     "m4_static_force_max": ("N", "max of M4's static force over the covered poses"),
     "peak_dynamic_torque": ("N·m", "max |τ1..3| along the paper-like trajectory"),
-    "rms_dynamic_torque": ("N·m", "largest RMS over time of τ1, τ2, τ3 along it"),
+    "rms_dynamic_torque": ("N·m", "largest RMS over time of τ1, τ2, τ3 along it (trapezoidal rule)"),
     "peak_dynamic_force": ("N", "max |f4| along it"),
     "singularity_free_radius": ("m", "largest singularity-free disc around (0, 0) at θ = 60°, z = −0.3 m"),
     "cycle_time": ("s", "Adept cycle (25/305/25 mm, z = −0.45 m), time-optimal under ActuatorLimits.default()"),
@@ -130,7 +130,8 @@ def evaluate(design: dict, base: PaminsaParameters | None = None, *, poses: Pose
         - along the design's own ``trajectory.paper_like(p, rate=250)`` (rest to rest, 1 m/s² peak,
           sampled at :data:`TRAJECTORY_RATE` = 250 Hz),
           efforts from ``robot.inverse_dynamics``: ``peak_dynamic_torque`` [N·m] max |τ1..3|,
-          ``rms_dynamic_torque`` [N·m] the largest of the three RMS over time of τ1, τ2, τ3,
+          ``rms_dynamic_torque`` [N·m] the largest of the three RMS over time of τ1, τ2, τ3
+          (√(∫τ² dt / T), trapezoidal rule: within 1e-5 of its limit at 250 Hz),
           ``peak_dynamic_force`` [N] max |f4|;
         - along the same trajectory, the shaking wrench (``robot.shaking_wrench``: −dP/dt, −dH_O/dt,
           world axes, moment about the base origin): ``peak_shaking_force`` [N] max |F| (all
@@ -179,11 +180,20 @@ def evaluate(design: dict, base: PaminsaParameters | None = None, *, poses: Pose
     return row
 
 
+def _inverse_condition(J_a: np.ndarray, params: PaminsaParameters) -> np.ndarray:
+    """κ⁻¹ of :func:`paminsa_pin.dexterity.inverse_condition` from the poses' actuation Jacobians
+    J_a (N, 4, 4), already checked (the covered poses): σ_min/σ_max of J_L, length R_pl."""
+    s = np.linalg.svd(dexterity.scaled_jacobian(J_a, dexterity.characteristic_length(params)), compute_uv=False)
+    return s[:, -1] / s[:, 0]
+
+
 def _metrics(params: PaminsaParameters, poses: np.ndarray, fast: bool = True) -> dict:
     robot = fast_robot(params) if fast else Paminsa(params)
     unbalanced = params.replace(counterweights=(None, None, None))
-    mask = (regular_nominal_mask(params, poses, robot.max_condition) if fast else
-            regular_mask(params, poses, robot.max_condition, working_mode="nominal"))
+    if fast:
+        mask, J_a = regular_nominal_mask(params, poses, robot.max_condition, jacobians=True)
+    else:
+        mask = regular_mask(params, poses, robot.max_condition, working_mode="nominal")
     covered = poses[mask]
     if len(covered) == 0:
         raise WorkspaceError(f"the design covers none of the {len(poses)} poses of the regular test region")
@@ -201,7 +211,7 @@ def _metrics(params: PaminsaParameters, poses: np.ndarray, fast: bool = True) ->
         "m4_static_force_min": float(tau_s[:, 3].min()),
         "m4_static_force_max": float(tau_s[:, 3].max()),
         "peak_dynamic_torque": float(np.abs(tau_d[:, :3]).max()),
-        "rms_dynamic_torque": float(np.sqrt(np.mean(tau_d[:, :3] ** 2, axis=0)).max()),
+        "rms_dynamic_torque": float(np.sqrt(np.trapezoid(tau_d[:, :3] ** 2, traj.t, axis=0) / traj.t[-1]).max()),
         "peak_dynamic_force": float(np.abs(tau_d[:, 3]).max()),
         "singularity_free_radius": singularity_free_radius(params, robot.max_condition, *FIG3_PLANE,
                                                            method="refined" if fast else "vectorized"),
@@ -209,7 +219,7 @@ def _metrics(params: PaminsaParameters, poses: np.ndarray, fast: bool = True) ->
         "picks_per_minute": float(cycle.picks_per_minute),
         "peak_shaking_force": float(np.linalg.norm(shaking[:, :3], axis=1).max()),
         "peak_shaking_moment": float(np.linalg.norm(shaking[:, 3:], axis=1).max()),
-        "gci": float(np.mean(dexterity.inverse_condition(robot, covered))),
+        "gci": float(np.mean(_inverse_condition(J_a, params) if fast else dexterity.inverse_condition(robot, covered))),
     }
     bad = [name for name, value in metrics.items() if not np.isfinite(value)]
     if bad:
