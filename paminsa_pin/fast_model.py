@@ -17,7 +17,7 @@ random designs of every counterweight layout that the fast model's joint placeme
 (placements, inertias), limits, closures and index sets equal the xacro route's bit for bit, its
 joints' lumped inertias to 1e-15 relative (the parser sums a joint's links with an order of
 floating-point operations the template does not replay: the last bit or two differ), and the
-machines' results and study metrics to 1e-12 relative (docs/study.md). ``Paminsa(params)`` keeps
+machines' results and study metrics to 1e-12 relative (docs/design-cost.md). ``Paminsa(params)`` keeps
 the xacro route; the study uses this one. The description (URDF text) and the geometry models
 are built from the xacro only when asked for (:attr:`FastPaminsa.description`).
 """

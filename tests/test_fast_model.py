@@ -5,7 +5,7 @@ xacro expanded once per counterweight layout); it must be the xacro route's mach
 placements, frame placements, frame inertias and position limits are compared bit for bit; the
 joints' lumped inertias to 1e-15 relative (Pinocchio's URDF parser sums a joint's links in an
 order of floating-point operations that the template does not replay: the two sums differ in
-their last bit or two, ~2e-16 relative, see docs/study.md); the machines' results and the study
+their last bit or two, ~2e-16 relative, see docs/design-cost.md); the machines' results and the study
 metrics to 1e-12 relative (those last bits through a few thousand operations).
 """
 
