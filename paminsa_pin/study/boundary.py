@@ -9,16 +9,26 @@ bisection narrows that crossing to ``tol``; the radius is the smallest crossing,
 65 more rays between the best ray's two neighbours (for a smooth boundary the ray spacing then
 costs less than 1e-8 of the radius).
 
-Two implementations give the same radius: ``method="compiled"`` (the default) runs the rays one
-after the other in one compiled loop (numba) with the test of :func:`~paminsa_pin.geometry.regular_mask`
-per pose, and stops marching a ray once it is known inside beyond the smallest crossing found so
-far (such a ray cannot give the minimum, so the answer is unchanged); the 2-norm condition number
-(:func:`_condition`, closed form) is only computed where the kernel's cheap bound
-‖A‖_F ‖A⁻¹‖_F (between cond₂ A and 3 cond₂ A) does not decide. The two routes take the same
-decisions except at poses whose condition number is within round-off of ``max_condition``.
-``method="vectorized"`` is the original numpy route (every ray
-marched to its own crossing, :func:`regular_mask` on blocks of poses), kept as the reference
-``tests/test_boundary.py`` compares against.
+Three routes give the same radius (docs/design-cost.md):
+
+- ``method="vectorized"``, the original: every ray marched to its own crossing with
+  :func:`~paminsa_pin.geometry.regular_mask` on blocks of poses (numpy);
+- ``method="compiled"``: the same rays, march and bisection in one compiled loop (numba) with
+  the same test per pose (:func:`_inside_pose`), a ray stopped once it is known inside beyond
+  the smallest crossing found so far (it cannot give the minimum); the 2-norm condition number
+  (:func:`_condition`, closed form) only where the kernel's bound ‖A‖_F ‖A⁻¹‖_F (between cond₂ A
+  and 3 cond₂ A) does not decide. It takes the vectorized route's decisions except at poses whose
+  condition number is within round-off of ``max_condition``;
+- ``method="refined"`` (the default, the study's): every ``_SUBSAMPLE``-th ray marched by
+  ``_MARCH`` steps, then the rays of the full set around the ``_MINIMA`` smallest local minima of
+  that profile, then the 65 refinement rays around the best, every crossing bisected to ``tol``.
+  Beyond the boundary the outside is thick (the other working mode, or pantographs that do not
+  close), so the coarser march finds the same first crossing: equal to the compiled route to
+  ``tol`` (``tests/test_fast_model.py``, 200 random designs), about 25 times cheaper than the
+  vectorized route.
+
+:func:`regular_nominal_mask` is the compiled per-pose test over a batch of poses (the study's
+coverage mask).
 """
 
 from __future__ import annotations
@@ -270,8 +280,8 @@ def singularity_free_radius(params: PaminsaParameters, max_condition: float, the
         March step along a ray, m (a region outside thinner than this may be stepped over).
     tol : float
         Width to which each crossing is bisected, m.
-    method : {"compiled", "vectorized"}
-        The implementation (module doc); both give the same radius.
+    method : {"refined", "compiled", "vectorized"}
+        The route (module doc); they give the same radius (to ``tol``).
 
     Returns
     -------

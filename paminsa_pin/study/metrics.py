@@ -28,7 +28,8 @@ FIG3_PLANE = (np.pi / 3, -0.3)
 TRAJECTORY_RATE = 250.0
 
 #: the Adept cycle's timing: TOPP-RA on this many grid intervals (the duration is 0.6 % above that
-#: of the default 64 intervals for the paper's set, at 40 % of the cost: docs/design-cost.md)
+#: of the default 64 intervals for the paper's set, 1.6 % above 128, at 60 % of the cost:
+#: docs/design-cost.md)
 CYCLE_INTERVALS = 32
 
 #: metric columns (after design_id, status, error and the design variables): name → (unit, meaning)
