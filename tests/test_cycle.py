@@ -193,6 +193,34 @@ def test_time_optimal_certificate(optimal):
     assert optimal.effort_active[~middle].any(axis=1).mean() > 0.5
 
 
+@pytest.mark.parametrize("machine, mass, options", [
+    ("balanced", 0.0, {}),
+    ("paper", 2.0, {"rotation": 0.5, "direction": 1.0, "center": (0.03, 0.02)}),
+    ("balanced", 1.0, {"z": -0.55, "across": 0.2, "corner_radius": 0.02}),
+])
+def test_time_optimal_is_checked_and_certified_on_other_tasks(robot, machine, mass, options):
+    robot = robot if machine == "paper" else pp.Paminsa(pp.balance(robot.params, "joint7"))
+    payload = pp.Payload(mass=mass, inertia=(2e-3, 2e-3, 3e-3)) if mass else None
+    there, _ = adept_cycle(robot.params, **options)
+    traj = cycle.time_optimal(robot, there, LIMITS, payload)
+    t = np.linspace(0.0, traj.duration, 10 * traj.grid.size)
+    tau = robot.inverse_dynamics(*traj.at(t), payload=payload)
+    assert np.all(np.abs(tau) <= 1.01 * LIMITS.effort_array)
+    assert np.all((traj.stage_ratio >= 1.0 - cycle.ACTIVE_TOLERANCE) | traj.switch_stage)
+    assert traj.switch_stage.sum() <= 8
+
+
+def test_a_solver_without_a_solution_is_an_error(robot, adept):
+    """TOPP-RA's empty controllable sets (here: a grid point whose static efforts exceed the
+    bound, past the static check) are an InfeasibleTaskError, never a None."""
+    s = cycle.solver_grid(adept[0], 16)
+    co = cycle.path_coefficients(robot, adept[0], s)
+    mid = cycle.path_coefficients(robot, adept[0], 0.5 * (s[:-1] + s[1:]))
+    abc = cycle._stage_coefficients(co, mid, s)
+    with pytest.raises(InfeasibleTaskError, match="TOPP-RA found no feasible timing"):
+        cycle._toppra_solve(s, abc, np.array([75.0, 75.0, 75.0, 200.0]), LIMITS.speed_array, np.full(s.size, 1e6))
+
+
 def test_time_optimal_converges_in_the_grid(robot, adept, optimal):
     fine = cycle.time_optimal(robot, adept[0], LIMITS, intervals=4 * 64)
     assert fine.duration == pytest.approx(optimal.duration, rel=0.01)
@@ -319,18 +347,21 @@ requires_exudyn = pytest.mark.skipif(importlib.util.find_spec("exudyn") is None,
 def test_exudyn_along_the_optimal_trajectory_gives_the_same_efforts(robot, optimal):
     """EXUDYN imposes q_a(t) and measures the drivers' efforts. The optimal timing's s̈ jumps at
     every grid point (bang-bang, constant per interval): generalized-α's transient after each
-    jump lasts a few steps, so the comparison is on the samples at least 4 steps (1 ms) after
-    the last jump — more than half of them."""
+    jump of the imposed acceleration decays over about a dozen steps, so the comparison is on
+    the samples at least 16 steps (1.6 ms) after the last grid point — about half of them. The
+    first 40 % of the move: the pick corner, where the efforts change fastest, and the across
+    move up to its speed limit."""
     from paminsa_pin import validate
-    dt = 2.5e-4
-    run = validate.exudyn_inverse_dynamics(robot, optimal, dt=dt, duration=0.5 * optimal.duration)
+    dt = 1e-4
+    run = validate.exudyn_inverse_dynamics(robot, optimal, dt=dt, duration=0.4 * optimal.duration)
     ref = robot.inverse_dynamics(*optimal.at(run.t))
     err = np.abs(run.tau - ref) / LIMITS.effort_array
     grid = optimal.grid_t
     since = run.t - grid[np.clip(np.searchsorted(grid, run.t + 1e-12, side="right") - 1, 0, grid.size - 1)]
-    settled = since >= 4 * dt - 1e-12
-    assert settled.mean() > 0.5
+    settled = since >= 16 * dt - 1e-12
+    assert settled.mean() > 0.4
     assert err[settled].max() < 1e-3
+    assert np.median(err) < 1e-4  # and most of the others too
 
 
 # ---------------------------------------------------------------------------- the Adept cycle
@@ -367,7 +398,9 @@ def test_payload_slows_the_cycle_and_too_heavy_a_one_is_refused(robot, adept, op
     assert np.all(np.abs(tau) <= 1.01 * LIMITS.effort_array) and np.abs(tau).max(axis=0)[2] > 0.99 * 75.0
     with pytest.raises(InfeasibleTaskError, match=r"M4 cannot even hold .* beyond its limit 900 N") as exc:
         cycle.adept_cycle_time(robot, LIMITS, pp.Payload(mass=100.0))
-    assert exc.value.actuator == "M4" and exc.value.margin == pytest.approx(900.0 - 240.0 - 981.0, abs=2.0)
+    held = robot.static_torques(adept[0].evaluate(np.linspace(0.0, 1.0, 201))[0], pp.Payload(mass=100.0))
+    assert exc.value.actuator == "M4" and exc.value.margin == pytest.approx(900.0 - np.abs(held[:, 3]).max(), rel=1e-3)
+    assert exc.value.margin < -2000.0  # the pantograph multiplies the payload's weight by k = 3 at M4
 
 
 def test_bad_cycle_arguments(robot, adept):
@@ -386,6 +419,21 @@ def test_bad_cycle_arguments(robot, adept):
         cycle.scaled(robot, other, LIMITS)
 
 
+def test_cycle_figure_and_timeline(robot, tmp_path):
+    from PIL import Image
+
+    from paminsa_pin.plots import plot_cycle_efforts
+    res = cycle.adept_cycle_time(robot, LIMITS, pp.Payload(mass=1.0), dwell=0.05)
+    t, tau, speed = res.timeline(200)
+    assert t[0] == 0.0 and t[-1] == pytest.approx(res.duration) and np.all(np.diff(t) >= 0)
+    rest = t <= 0.05  # the dwell at the pick point: the static efforts with the payload
+    assert np.allclose(tau[rest], robot.static_torques(res.there.initial_pose, pp.Payload(mass=1.0)))
+    assert not speed[rest].any()
+    assert np.all(np.abs(tau) <= 1.01 * LIMITS.effort_array)
+    path = plot_cycle_efforts(res, tmp_path / "cycle.png")
+    assert Image.open(path).size[0] > 1000
+
+
 # ---------------------------------------------------------------------------- CLI
 def test_cli_cycle(tmp_path, capsys):
     assert main(["cycle", "--json", "--dwell", "0.02"]) == 0
@@ -401,5 +449,8 @@ def test_cli_cycle(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "Adept cycle (scaled, payload 0 kg, dwell 0 s):" in out and "picks/min" in out
     assert "of limits (150, 150, 150, 1800)" in out
+    assert main(["cycle", "--payload-mass", "2", "--json"]) == 0
+    heavy = json.loads(capsys.readouterr().out)
+    assert heavy["payload_mass"] == 2.0 and heavy["duration"] > data["duration"] - 0.04
     assert main(["cycle", "--method", "fastest"]) == 2
     assert main(["cycle", "--dwell", "-1"]) == 2
