@@ -27,9 +27,8 @@ FIG3_PLANE = (np.pi / 3, -0.3)
 #: (trapezoidal rule) move by less than 1e-4 relative against its 1 kHz default (``tests/test_study.py``)
 TRAJECTORY_RATE = 250.0
 
-#: the Adept cycle's timing: TOPP-RA on this many grid intervals (the duration is 0.6 % above that
-#: of the default 64 intervals for the paper's set, 1.6 % above 128, at 60 % of the cost:
-#: docs/design-cost.md)
+#: the Adept cycle's timing: TOPP-RA on this many grid intervals (the duration within 1.4 % of that
+#: on 128 intervals, for 80 % of the cost of the default 64: docs/design-cost.md)
 CYCLE_INTERVALS = 32
 
 #: metric columns (after design_id, status, error and the design variables): name → (unit, meaning)
