@@ -209,12 +209,15 @@ def run_report(params: PaminsaParameters | None = None, out: str | Path = "repor
     engines : tuple of str, optional
         Optional engines to run (keys of :data:`ENGINES`); default: every one installed.
     limits : ActuatorLimits, optional
-        The motors' effort and speed limits of the Adept cycle (default
-        :meth:`ActuatorLimits.default`, an assumption, docs/cycle-time.md).
+        The motors' effort and speed limits of the Adept cycle; default: the assumed motors,
+        ``ActuatorLimits.default()`` (docs/cycle-time.md).
     limits_source : str, optional
-        Where the limits come from, named in the report (default: the assumed ones, or "given in
-        Python").
+        Where the limits come from, named in the report; default: the assumed motors, or
+        "given in Python" for other limits.
 
+
+    Notes
+    -----
     Files: ``report.md``, ``report.html`` (self-contained), ``report.json``, ``fig3_*.png``,
     ``fig6_7_dynamics.png``, ``cycle_efforts.png``, ``shaking.png``, ``dexterity_map.png``,
     ``animation.html`` and each engine's figure.
