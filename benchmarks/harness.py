@@ -466,14 +466,15 @@ def bench_study(c: Context) -> list[dict]:
                               choices={"balance": ["none", "joint7", "B3:0.05"]})
     # the shared machine's parallel capacity varies: several repetitions, each long enough that the
     # tail (one worker idle while the other ends its last design, half a design on average) is small
-    n, reps = (8, 1) if c.quick else (48, 5)
+    n, reps = (24, 1) if c.quick else (96, 5)  # a design costs ~0.1 s: enough of them to dwarf the dispatch
     serial, cluster = [], []
     study.run(space.sample(4, seed=100), scheduler="serial", progress=False)
     t0 = time.perf_counter()
     with client_for(None, 2) as client:
         startup = time.perf_counter() - t0
         study.run(space.sample(4, seed=101), scheduler=client, progress=False)
-        client.run(study.evaluate, {"k": 2.8})  # every worker warm (imports, compiled kernel), not only those used
+        for option in ("none", "joint7", "B3:0.05"):  # every worker warm (imports, compiled kernels, the
+            client.run(study.evaluate, {"k": 2.8, "balance": option})  # template of each topology)
         for rep in range(reps):
             designs = space.sample(n, seed=rep)
             for scheduler, times in (("serial", serial), (client, cluster)):
