@@ -500,14 +500,15 @@ def bench_study(c: Context) -> list[dict]:
                               choices={"balance": ["none", "joint7", "B3:0.05"]})
     # the shared machine's parallel capacity varies: several repetitions, each long enough that the
     # tail (one worker idle while the other ends its last design, half a design on average) is small
-    n, reps = (8, 1) if c.quick else (48, 5)
+    n, reps = (24, 1) if c.quick else (96, 5)  # a design costs ~0.1 s: enough of them to dwarf the dispatch
     serial, cluster = [], []
     study.run(space.sample(4, seed=100), scheduler="serial", progress=False)
     t0 = time.perf_counter()
     with client_for(None, 2) as client:
         startup = time.perf_counter() - t0
         study.run(space.sample(4, seed=101), scheduler=client, progress=False)
-        client.run(study.evaluate, {"k": 2.8})  # every worker warm (imports, compiled kernel), not only those used
+        for option in ("none", "joint7", "B3:0.05"):  # every worker warm (imports, compiled kernels, the
+            client.run(study.evaluate, {"k": 2.8, "balance": option})  # template of each topology)
         for rep in range(reps):
             designs = space.sample(n, seed=rep)
             for scheduler, times in (("serial", serial), (client, cluster)):
@@ -526,6 +527,44 @@ def bench_study(c: Context) -> list[dict]:
              None),
         item("design study, embedded cluster start-up (2 workers)", startup, "s", startup / per_design,
              "seconds per design (serial)", None),
+    ]
+
+
+def bench_design(c: Context) -> list[dict]:
+    """One ``study.evaluate`` (every metric, cycle time, shaking and GCI included) in bare rnea.
+
+    Fresh designs each repetition (a random sample of k, l_B4 and the balancing option; the
+    templates of the three topologies warm), serial, in this process; the baseline is measured
+    before and after each repetition and averaged (the shared machine's speed drifts). The
+    xacro route (``fast=False``: the xacro expanded per design, the numpy radius search) is a
+    context item, on fewer designs.
+    """
+    from paminsa_pin import study
+
+    space = study.DesignSpace(ranges={"k": (2.5, 4.0), "l_B4": (0.55, 0.70)},
+                              choices={"balance": ["none", "joint7", "B3:0.05"]})
+    for design in space.sample(6, method="random", seed=999):  # templates, compiled kernels, toppra warm
+        study.evaluate(design)
+    n, reps = (4, 3) if c.quick else (12, 5)
+
+    def per_design(fast: bool, count: int, seed: int) -> float:
+        designs = space.sample(count, method="random", seed=seed)
+        base = c.rnea
+        t0 = time.perf_counter()
+        for design in designs:
+            study.evaluate(design, fast=fast)
+        t = (time.perf_counter() - t0) / count
+        return t / ((base + c.rnea) / 2), t
+
+    fast = [per_design(True, n, rep) for rep in range(reps)]
+    xacro = [per_design(False, 2, 100 + rep) for rep in range(2 if c.quick else 3)]
+    ratio, seconds = statistics.median(r for r, _ in fast), statistics.median(t for _, t in fast)
+    xratio, xseconds = statistics.median(r for r, _ in xacro), statistics.median(t for _, t in xacro)
+    return [
+        item("study.evaluate, one design (fast path: template model, refined radius)", seconds, "s", ratio,
+             "bare pin.rnea", "<= 1e4", designs=n, repeats=reps, ratios=[r for r, _ in fast]),
+        item("study.evaluate, one design (xacro route, vectorized radius)", xseconds, "s", xratio, "bare pin.rnea",
+             None, speedup=xratio / ratio),
     ]
 
 
@@ -586,6 +625,7 @@ ITEMS = [
     ("context", bench_context),
     ("naive", bench_naive),
     ("study", bench_study),
+    ("design", bench_design),
     ("memory", bench_memory),
 ]
 

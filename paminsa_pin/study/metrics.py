@@ -8,17 +8,28 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from .. import trajectory
+from .. import dexterity, trajectory
+from ..cycle import adept_cycle_time
 from ..exceptions import ParameterError, WorkspaceError
+from ..fast_model import fast_robot
 from ..geometry import NOMINAL_POSE, REGULAR_REGION, regular_mask
+from ..limits import ActuatorLimits
 from ..paper.coefficients import balancing_mass
 from ..parameters import PaminsaParameters
 from ..robot import Paminsa
 from . import design as _design
-from .boundary import singularity_free_radius
+from .boundary import regular_nominal_mask, singularity_free_radius
 
 #: the plane of the paper's Fig. 3, where ``singularity_free_radius`` is measured: θ (rad), z (m)
 FIG3_PLANE = (np.pi / 3, -0.3)
+
+#: the paper-like trajectory is sampled at 250 Hz: the peaks along it and the RMS over time
+#: (trapezoidal rule) move by less than 1e-4 relative against its 1 kHz default (``tests/test_study.py``)
+TRAJECTORY_RATE = 250.0
+
+#: the Adept cycle's timing: TOPP-RA on this many grid intervals (the duration within 1.4 % of that
+#: on 128 intervals, for 80 % of the cost of the default 64: docs/design-cost.md)
+CYCLE_INTERVALS = 32
 
 #: metric columns (after design_id, status, error and the design variables): name → (unit, meaning)
 METRICS: dict[str, tuple[str, str]] = {
@@ -30,9 +41,14 @@ METRICS: dict[str, tuple[str, str]] = {
     "m4_static_force_min": ("N", "min of M4's static force over the covered poses"),
     "m4_static_force_max": ("N", "max of M4's static force over the covered poses"),
     "peak_dynamic_torque": ("N·m", "max |τ1..3| along the paper-like trajectory"),
-    "rms_dynamic_torque": ("N·m", "largest RMS over time of τ1, τ2, τ3 along it"),
+    "rms_dynamic_torque": ("N·m", "largest RMS over time of τ1, τ2, τ3 along it (trapezoidal rule)"),
     "peak_dynamic_force": ("N", "max |f4| along it"),
     "singularity_free_radius": ("m", "largest singularity-free disc around (0, 0) at θ = 60°, z = −0.3 m"),
+    "cycle_time": ("s", "Adept cycle (25/305/25 mm, z = −0.45 m), time-optimal under ActuatorLimits.default()"),
+    "picks_per_minute": ("1/min", "60 / cycle_time"),
+    "peak_shaking_force": ("N", "max |F| of the shaking force (−dP/dt) along the paper-like trajectory"),
+    "peak_shaking_moment": ("N·m", "max |M_O| of the shaking moment (−dH_O/dt) about the base origin along it"),
+    "gci": ("1", "global conditioning index: mean κ⁻¹ of J_L over the covered poses"),
     "evaluation_s": ("s", "wall time of the evaluation"),
 }
 
@@ -75,7 +91,8 @@ def _draw(n: int, seed: int) -> np.ndarray:
     return poses
 
 
-def evaluate(design: dict, base: PaminsaParameters | None = None, *, poses: PoseSample = DEFAULT_POSES) -> dict:
+def evaluate(design: dict, base: PaminsaParameters | None = None, *, poses: PoseSample = DEFAULT_POSES,
+             fast: bool = True) -> dict:
     """Evaluate one design: a dict of metrics (SI units), one row of the study's table.
 
     Parameters
@@ -88,6 +105,11 @@ def evaluate(design: dict, base: PaminsaParameters | None = None, *, poses: Pose
         The parameter set the design modifies (default: the paper's).
     poses : PoseSample
         The study's fixed sample of the regular test region (default 1000 poses, seed 0).
+    fast : bool
+        Build the machine from its topology's template (:func:`paminsa_pin.fast_model.fast_robot`)
+        and search the singularity-free radius by the refined route (the default), or by the
+        xacro expansion and the vectorized route; the metrics agree to round-off
+        (``tests/test_fast_model.py``).
 
     Returns
     -------
@@ -105,10 +127,25 @@ def evaluate(design: dict, base: PaminsaParameters | None = None, *, poses: Pose
           (cond ≤ the robot's ``max_condition``) and in the nominal working mode (that of H0);
         - over those covered poses: ``max_static_torque`` [N·m] max |τ1..3|,
           ``m4_static_force_min`` and ``m4_static_force_max`` [N];
-        - along the design's own ``trajectory.paper_like(p)`` (rest to rest, 1 m/s² peak),
+        - along the design's own ``trajectory.paper_like(p, rate=250)`` (rest to rest, 1 m/s² peak,
+          sampled at :data:`TRAJECTORY_RATE` = 250 Hz),
           efforts from ``robot.inverse_dynamics``: ``peak_dynamic_torque`` [N·m] max |τ1..3|,
-          ``rms_dynamic_torque`` [N·m] the largest of the three RMS over time of τ1, τ2, τ3,
+          ``rms_dynamic_torque`` [N·m] the largest of the three RMS over time of τ1, τ2, τ3
+          (√(∫τ² dt / T), trapezoidal rule: within 1e-5 of its limit at 250 Hz),
           ``peak_dynamic_force`` [N] max |f4|;
+        - along the same trajectory, the shaking wrench (``robot.shaking_wrench``: −dP/dt, −dH_O/dt,
+          world axes, moment about the base origin): ``peak_shaking_force`` [N] max |F| (all
+          three components), ``peak_shaking_moment`` [N·m] max |M_O|;
+        - ``cycle_time`` [s]: the Adept cycle (:func:`paminsa_pin.cycle.adept_cycle_time`, its default
+          path: 25 mm up, 305 mm across, 25 mm down and back at z = −0.45 m, no payload, no dwell)
+          timed time-optimally under :meth:`~paminsa_pin.ActuatorLimits.default` by TOPP-RA on
+          :data:`CYCLE_INTERVALS` grid intervals, and ``picks_per_minute`` [1/min] = 60/cycle_time;
+          a design that cannot do the cycle (the path leaves its workspace, an actuator cannot hold
+          the platform) is a failed row;
+        - ``gci`` [1]: the global conditioning index, the mean over the covered poses of κ⁻¹ of the
+          dimensionless actuation Jacobian (:func:`paminsa_pin.dexterity.inverse_condition`,
+          characteristic length the platform radius): every design is averaged over the same
+          sample (common random numbers), about ±0.005 from the region's true mean with 1000 poses;
         - ``singularity_free_radius`` [m]: the largest disc around (x, y) = (0, 0) at θ = 60°,
           z = −0.3 m in the nominal working mode, regular and assemblable (the Fig.-3 boundary;
           :func:`~paminsa_pin.study.boundary.singularity_free_radius`, to 1e-7 m);
@@ -134,7 +171,7 @@ def evaluate(design: dict, base: PaminsaParameters | None = None, *, poses: Pose
         row.update(status="invalid", error=str(exc))
     else:
         try:
-            row.update(_metrics(_design.balanced(design, params), poses.poses()))
+            row.update(_metrics(_design.balanced(design, params), poses.poses(), fast))
         except Exception as exc:
             row.update(status="failed", error=f"{type(exc).__name__}: {exc}")
     if row["status"] != "ok":
@@ -143,15 +180,28 @@ def evaluate(design: dict, base: PaminsaParameters | None = None, *, poses: Pose
     return row
 
 
-def _metrics(params: PaminsaParameters, poses: np.ndarray) -> dict:
-    robot = Paminsa(params)
+def _inverse_condition(J_a: np.ndarray, params: PaminsaParameters) -> np.ndarray:
+    """κ⁻¹ of :func:`paminsa_pin.dexterity.inverse_condition` from the poses' actuation Jacobians
+    J_a (N, 4, 4), already checked (the covered poses): σ_min/σ_max of J_L, length R_pl."""
+    s = np.linalg.svd(dexterity.scaled_jacobian(J_a, dexterity.characteristic_length(params)), compute_uv=False)
+    return s[:, -1] / s[:, 0]
+
+
+def _metrics(params: PaminsaParameters, poses: np.ndarray, fast: bool = True) -> dict:
+    robot = fast_robot(params) if fast else Paminsa(params)
     unbalanced = params.replace(counterweights=(None, None, None))
-    covered = poses[regular_mask(params, poses, robot.max_condition, working_mode="nominal")]
+    if fast:
+        mask, J_a = regular_nominal_mask(params, poses, robot.max_condition, jacobians=True)
+    else:
+        mask = regular_mask(params, poses, robot.max_condition, working_mode="nominal")
+    covered = poses[mask]
     if len(covered) == 0:
         raise WorkspaceError(f"the design covers none of the {len(poses)} poses of the regular test region")
     tau_s = robot.static_torques(covered)
-    traj = trajectory.paper_like(params)
+    traj = trajectory.paper_like(params, rate=TRAJECTORY_RATE)
     tau_d = robot.inverse_dynamics(traj.pose, traj.pose_dot, traj.pose_ddot)
+    shaking = robot.shaking_wrench(traj.pose, traj.pose_dot, traj.pose_ddot)
+    cycle = adept_cycle_time(robot, ActuatorLimits.default(), method="time_optimal", intervals=CYCLE_INTERVALS)
     metrics = {
         "moving_mass": robot.total_mass,
         "balancing_mass_joint7": balancing_mass(unbalanced, "joint7"),
@@ -161,9 +211,15 @@ def _metrics(params: PaminsaParameters, poses: np.ndarray) -> dict:
         "m4_static_force_min": float(tau_s[:, 3].min()),
         "m4_static_force_max": float(tau_s[:, 3].max()),
         "peak_dynamic_torque": float(np.abs(tau_d[:, :3]).max()),
-        "rms_dynamic_torque": float(np.sqrt(np.mean(tau_d[:, :3] ** 2, axis=0)).max()),
+        "rms_dynamic_torque": float(np.sqrt(np.trapezoid(tau_d[:, :3] ** 2, traj.t, axis=0) / traj.t[-1]).max()),
         "peak_dynamic_force": float(np.abs(tau_d[:, 3]).max()),
-        "singularity_free_radius": singularity_free_radius(params, robot.max_condition, *FIG3_PLANE),
+        "singularity_free_radius": singularity_free_radius(params, robot.max_condition, *FIG3_PLANE,
+                                                           method="refined" if fast else "vectorized"),
+        "cycle_time": float(cycle.duration),
+        "picks_per_minute": float(cycle.picks_per_minute),
+        "peak_shaking_force": float(np.linalg.norm(shaking[:, :3], axis=1).max()),
+        "peak_shaking_moment": float(np.linalg.norm(shaking[:, 3:], axis=1).max()),
+        "gci": float(np.mean(_inverse_condition(J_a, params) if fast else dexterity.inverse_condition(robot, covered))),
     }
     bad = [name for name, value in metrics.items() if not np.isfinite(value)]
     if bad:
