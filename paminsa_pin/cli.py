@@ -19,44 +19,40 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import gc
+import importlib
 import json
 import re
 import sys
-import traceback
 
-import numpy as np
-
-from . import trajectory
-from ._version import __version__
-from .balancing import balance
+from ._launch import INTERRUPTED as INTERRUPTED  # the exit status of an interrupt, re-exported
+from ._launch import from_interrupt, interrupts_not_lost, report_interrupt
 from .cli_types import (
     UsageError,
     finite,
     grid_points,
+    host_address,
     input_file,
     nonnegative,
     output_file,
     output_folder,
     parse_pose,
+    port_number,
     positive,
 )
-from .description import build_description
 from .exceptions import PaminsaError, WorkingModeError
-from .export import to_mjcf
-from .geometry import NOMINAL_POSE, regular_region_poses
-from .paper import PaperModel
 from .parameters import COUNTERWEIGHT_LOCATIONS, PaminsaParameters
-from .robot import Paminsa
-from .statics import Payload
 from .study.cli import add_parser as add_study
+
+# Only the parser's pieces are imported above (the standard library, the argument types, the
+# parameters): ``paminsa --help`` and ``--version`` load no numpy, Pinocchio, numba or scipy, and
+# each command imports what it uses when it runs (a one-pose ``statics`` skips scipy.ndimage,
+# scipy.interpolate, matplotlib, Dask and meshcat). A new subcommand keeps it so: its ``add_``
+# function is cheap, and its ``func`` imports the work (:func:`lazy_command`).
 
 #: units of a pose (x, y, θ, z), of the actuated joints (θ1, θ2, θ3, Z) and of the efforts (M1..M4)
 POSE_UNITS = ["m", "m", "rad", "m"]
 Q_A_UNITS = ["rad", "rad", "rad", "m"]
 EFFORT_UNITS = ["N·m", "N·m", "N·m", "N"]
-#: exit status of an interrupted command (128 + SIGINT)
-INTERRUPTED = 130
 
 
 def _zmq_url(text: str) -> str:
@@ -78,12 +74,41 @@ class _Parser(argparse.ArgumentParser):
         raise UsageError(message)
 
 
+class _VersionAction(argparse.Action):
+    """``--version``: the installed distribution's version, read only when asked for."""
+
+    def __init__(self, option_strings, dest=argparse.SUPPRESS, default=argparse.SUPPRESS, help=None):
+        super().__init__(option_strings, dest=dest, default=default, nargs=0, help=help)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        from ._version import __version__
+
+        print(f"{parser.prog} {__version__}")
+        parser.exit()
+
+
+def lazy_command(module: str, name: str):
+    """A subcommand's ``func`` that imports ``name`` from ``module`` (relative to the package, like
+    ``".report"``) when the command runs, so that the parser stays cheap to build::
+
+        p.set_defaults(func=lazy_command(".cycle", "cmd_cycle"))
+    """
+
+    def run(args):
+        return getattr(importlib.import_module(module, __package__), name)(args)
+
+    run.__name__ = run.__qualname__ = name
+    return run
+
+
 # ---------------------------------------------------------------------------------- commands
 def _params(args) -> PaminsaParameters:
     return PaminsaParameters.from_toml(args.params) if args.params else PaminsaParameters.paper()
 
 
-def _robot(args) -> Paminsa:
+def _robot(args):
+    from .robot import Paminsa
+
     return Paminsa(_params(args))
 
 
@@ -104,6 +129,9 @@ def cmd_ik(args):
 
 
 def cmd_statics(args):
+    from .paper import PaperModel
+    from .statics import Payload
+
     payload = None
     if args.payload_mass:
         payload = Payload(mass=args.payload_mass, offset=tuple(args.payload_offset))
@@ -127,6 +155,12 @@ def cmd_balance(args):
     if not needs_d and args.d is not None:
         raise UsageError(f"--d applies to --option B3 or B8 only, not {args.option}")
     params = _params(args)
+    import numpy as np
+
+    from .balancing import balance
+    from .geometry import regular_region_poses
+    from .robot import Paminsa
+
     balanced = balance(params, args.option, args.d)
     tau = Paminsa(balanced).static_torques(regular_region_poses(params, 200, seed=3))
     cw = balanced.counterweights[0]
@@ -145,6 +179,8 @@ def cmd_balance(args):
 
 
 def _trajectory(args, params):
+    from . import trajectory
+
     mode = getattr(args, "working_mode", "nominal")
     if args.trajectory:
         return trajectory.load_waypoints(args.trajectory, params, working_mode=mode)
@@ -156,6 +192,10 @@ EFFORTS_CSV_HEADER = "t [s],x [m],y [m],theta [rad],z [m],tau1 [N·m],tau2 [N·m
 
 
 def cmd_dynamics(args):
+    import numpy as np
+
+    from .paper import PaperModel
+
     robot = _robot(args)
     traj = _trajectory(args, robot.params)
     tau = robot.inverse_dynamics(traj.pose, traj.pose_dot, traj.pose_ddot, working_mode=args.working_mode)
@@ -173,35 +213,62 @@ def cmd_dynamics(args):
           f"paper model vs Pinocchio: {rel:.2e} of the peak")
 
 
+@contextlib.contextmanager
+def _ended_like_ctrl_c(*signums):
+    """SIGTERM and SIGHUP (a closed terminal) raise KeyboardInterrupt here, as Ctrl-C does, so that
+    ``view`` stops its server and ends as after Ctrl-C (in the main thread; elsewhere unchanged)."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = {s: signal.signal(s, signal.default_int_handler) for s in signums}
+    try:
+        yield
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+
+
 def cmd_view(args):
+    import signal
     import time
 
-    from .visualize import Viewer
+    if args.url and (args.host is not None or args.port is not None):
+        raise UsageError("--host and --port apply to the server view starts, not to one given by --url")
+    with _ended_like_ctrl_c(signal.SIGTERM, signal.SIGHUP):
+        from .geometry import NOMINAL_POSE
+        from .meshcat_server import LOOPBACK
+        from .visualize import Viewer
 
-    robot = _robot(args)
-    motion = _trajectory(args, robot.params) if args.trajectory else None  # read before the server starts
-    with Viewer(robot, url=args.url) as viewer:
-        if motion is not None:
-            viewer.play(motion, efforts=True)
-        else:
-            viewer.display(NOMINAL_POSE if args.pose is None else args.pose)
-        if args.html:
-            print(f"written {viewer.save_html(args.html)}", flush=True)
-        if args.seconds is not None:
-            print(f"serving {viewer.url} for {args.seconds:g} s", flush=True)
-            time.sleep(args.seconds)
-        elif args.url:
-            print(f"scene sent to {viewer.url} (that server keeps it)", flush=True)
-        elif not args.html:
-            print(f"serving {viewer.url} until Ctrl-C", flush=True)
-            try:
-                while True:
-                    time.sleep(3600)
-            except KeyboardInterrupt:  # the normal end of serving until Ctrl-C: exit status 0
-                print("stopped", flush=True)
+        robot = _robot(args)
+        motion = _trajectory(args, robot.params) if args.trajectory else None  # read before the server starts
+        host = LOOPBACK if args.host is None else args.host
+        with Viewer(robot, url=args.url, host=host, port=args.port) as viewer:
+            if motion is not None:
+                viewer.play(motion, efforts=True)
+            else:
+                viewer.display(NOMINAL_POSE if args.pose is None else args.pose)
+            if args.html:
+                print(f"written {viewer.save_html(args.html)}", flush=True)
+            if args.seconds is not None:
+                print(f"serving {viewer.url} for {args.seconds:g} s", flush=True)
+                time.sleep(args.seconds)
+            elif args.url:
+                print(f"scene sent to {viewer.url} (that server keeps it)", flush=True)
+            elif not args.html:
+                print(f"serving {viewer.url} until Ctrl-C", flush=True)
+                try:
+                    while True:
+                        time.sleep(3600)
+                except KeyboardInterrupt:  # the normal end of serving until Ctrl-C (or SIGTERM, SIGHUP): status 0
+                    print("stopped", flush=True)
 
 
 def cmd_urdf(args):
+    from .description import build_description
+
     desc = build_description(_params(args))
     if args.out:
         urdf, sidecar = desc.write(args.out)
@@ -211,6 +278,8 @@ def cmd_urdf(args):
 
 
 def cmd_mjcf(args):
+    from .export import to_mjcf
+
     text = to_mjcf(_params(args))
     if args.out:
         args.out.write_text(text)
@@ -312,7 +381,8 @@ def add_dynamics(sub):
 
 
 def add_view(sub):
-    p = sub.add_parser("view", parents=[params_option()], help="meshcat viewer: serves until Ctrl-C")
+    p = sub.add_parser("view", parents=[params_option()],
+                       help="meshcat viewer on 127.0.0.1: serves until Ctrl-C (or SIGTERM, SIGHUP)")
     what = p.add_mutually_exclusive_group()
     what.add_argument("--pose", nargs=4, action=_PoseAction, metavar=_POSE_METAVAR, help=_POSE_HELP)
     what.add_argument("--trajectory", metavar="FILE", type=input_file, help="waypoints file to animate")
@@ -322,6 +392,11 @@ def add_view(sub):
                    help="serve S seconds, then exit")
     p.add_argument("--url", metavar="ZMQ_URL", type=_zmq_url,
                    help="draw on a running meshcat server (tcp://127.0.0.1:6000) and exit")
+    p.add_argument("--host", metavar="ADDRESS", type=host_address, default=None,
+                   help="address the web page listens on (default 127.0.0.1: this machine only); 0.0.0.0 "
+                        "exposes the scene and its live websocket to anyone who can reach the port")
+    p.add_argument("--port", metavar="PORT", type=port_number, default=None,
+                   help="web port (default: the first free one from 7000; 0: any free port)")
     p.set_defaults(func=cmd_view)
 
 
@@ -348,7 +423,7 @@ SUBCOMMANDS = [add_report, add_ik, add_statics, add_balance, add_dynamics, add_v
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="paminsa", description="Statics and dynamics of the PAMINSA parallel manipulator.",
                      epilog="exit status: 0 done, 1 domain error, 2 usage error, 130 interrupted")
-    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    parser.add_argument("--version", action=_VersionAction, help="show the version and exit")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for add in SUBCOMMANDS:
         add(sub)
@@ -360,61 +435,11 @@ def _protect_negative(argv: list[str]) -> list[str]:
     return [" " + a if re.match(r"^-(\d|\.\d)", a) else a for a in argv]
 
 
-def _release(interrupt: BaseException) -> None:
-    """Let the interrupted work go: clear its frames and collect what they held. An object the
-    interrupt left half-built may fail to finalise (a progress bar interrupted in its constructor
-    has no position to clear); after Ctrl-C that is no news, so it is not printed."""
-    hook, sys.unraisablehook = sys.unraisablehook, lambda unraisable: None
-    try:
-        traceback.clear_frames(interrupt.__traceback__)
-        gc.collect()
-    finally:
-        sys.unraisablehook = hook
-
-
-def _from_interrupt(exc: BaseException | None) -> bool:
-    """Whether ``exc`` is Ctrl-C's KeyboardInterrupt or was raised because of it (numba's
-    dispatcher, interrupted while it unpickles, raises a SystemError caused by the interrupt)."""
-    seen: set[int] = set()
-    while exc is not None and id(exc) not in seen:
-        if isinstance(exc, KeyboardInterrupt):
-            return True
-        seen.add(id(exc))
-        exc = exc.__cause__ or exc.__context__
-    return False
-
-
-@contextlib.contextmanager
-def _interrupts_not_lost():
-    """Ctrl-C reaches the command even if it lands in a weakref callback or a finaliser.
-
-    Python cannot raise an exception out of those: it reports it as "unraisable" and goes on, so
-    the KeyboardInterrupt was printed as "Exception ignored" and the work went on to its end. Here
-    such an interrupt is delivered again (``signal.raise_signal``), and is raised in the work's own
-    code at its next step (10 ms later: raised at once, it would land in the hook itself)."""
-    import signal
-    import threading
-
-    previous = sys.unraisablehook
-
-    def hook(unraisable) -> None:
-        if unraisable.exc_type is not None and issubclass(unraisable.exc_type, KeyboardInterrupt):
-            threading.Timer(0.01, signal.raise_signal, (signal.SIGINT,)).start()
-        else:
-            previous(unraisable)
-
-    sys.unraisablehook = hook
-    try:
-        yield
-    finally:
-        sys.unraisablehook = previous
-
-
 def main(argv: list[str] | None = None) -> int:
     """Run ``paminsa`` with ``argv`` (default ``sys.argv[1:]``); return the exit status."""
     argv = _protect_negative(sys.argv[1:] if argv is None else list(argv))
     try:
-        with _interrupts_not_lost():
+        with interrupts_not_lost():
             parser = build_parser()
             try:
                 args = parser.parse_args(argv)
@@ -432,10 +457,8 @@ def main(argv: list[str] | None = None) -> int:
 def _exit_status(exc: BaseException) -> int:
     """The exit status of a command that raised ``exc``, with its one line on stderr; ``exc`` is
     raised again if it is not one of the errors a command reports."""
-    if _from_interrupt(exc):
-        _release(exc)  # the work lets go first (a progress bar ends its line)
-        print("paminsa: interrupted", file=sys.stderr)
-        return INTERRUPTED
+    if from_interrupt(exc):
+        return report_interrupt(exc)  # the work lets go first (a progress bar ends its line), then one line
     if isinstance(exc, UsageError):
         print(f"paminsa: usage error: {exc}", file=sys.stderr)
         return 2
@@ -456,5 +479,7 @@ def _exit_status(exc: BaseException) -> int:
     raise exc
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+if __name__ == "__main__":  # python -m paminsa_pin.cli: the console script's launcher
+    from ._launch import main as launch
+
+    sys.exit(launch())

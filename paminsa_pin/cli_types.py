@@ -11,12 +11,14 @@ import math
 import os
 import re
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import numpy as np
+if TYPE_CHECKING:
+    import numpy as np
 
 _UNITS = {
     "length": {"": 1.0, "m": 1.0, "cm": 1e-2, "mm": 1e-3},
-    "angle": {"": 1.0, "rad": 1.0, "deg": np.pi / 180, "°": np.pi / 180},
+    "angle": {"": 1.0, "rad": 1.0, "deg": math.pi / 180, "°": math.pi / 180},
 }
 _QUANTITY = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*([a-z°]*)\s*$")
 
@@ -41,7 +43,7 @@ def parse_quantity(text: str, kind: str) -> float:
     value = float(number) * _UNITS[kind][unit]
     if not math.isfinite(value):
         raise UsageError(f"{text.strip()!r} is not a finite {kind}")
-    if kind == "angle" and not unit and abs(value) > 2 * np.pi:
+    if kind == "angle" and not unit and abs(value) > 2 * math.pi:
         raise UsageError(f"bare angle {number} would be {number} rad, more than 2π: write {number}deg for "
                          f"degrees, or {number}rad if radians are meant")
     return value
@@ -49,6 +51,8 @@ def parse_quantity(text: str, kind: str) -> float:
 
 def parse_pose(values: list[str]) -> np.ndarray:
     """``x y theta z`` (m, m, rad, m; units accepted where written: 60deg, -300mm)."""
+    import numpy as np  # here, not at the top: building the parser loads no numpy
+
     if len(values) != 4:
         raise UsageError(f"a pose is 4 values 'x y theta z', got {len(values)}")
     kinds = ("length", "length", "angle", "length")
@@ -102,6 +106,32 @@ def integer_at_least(low: int, what: str):
 
 #: argument type: an integer ≥ 2 (grid points per axis)
 grid_points = integer_at_least(2, "grid points per axis")
+
+
+def port_number(text: str) -> int:
+    """Argument type: a TCP port, an integer in [0, 65535] (0: one the system picks)."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if not 0 <= value <= 65535:
+        raise argparse.ArgumentTypeError(f"must be a port number in [0, 65535] (0: any free port), "
+                                         f"got {text.strip()!r}")
+    return value
+
+
+def host_address(text: str) -> str:
+    """Argument type: an IP address of this machine's interfaces to listen on (127.0.0.1, 0.0.0.0
+    for every IPv4 interface, ::1, ...) or ``localhost``."""
+    import ipaddress
+
+    if text != "localhost":
+        try:
+            ipaddress.ip_address(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be an IP address like 127.0.0.1 (this machine only) or "
+                                             f"0.0.0.0 (every interface), got {text!r}") from None
+    return text
 
 
 def input_file(text: str) -> Path:

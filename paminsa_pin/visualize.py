@@ -24,7 +24,11 @@ Facts of meshcat 0.3.2 this module works around (all checked with headless Chrom
   translates the displayed scene (robot, grid, axes) by −target and puts the camera at
   eye − target in ``/Cameras/default/rotated/<object>``: the picture is exactly the view from
   ``eye`` towards ``target`` and the mouse orbits about ``target``.
-* ``Visualizer.close()`` raises: :meth:`Viewer.close` stops the server it started by its pid.
+* ``Visualizer.close()`` raises: :meth:`Viewer.close` stops the server it started.
+* meshcat's own server serves its web page on every interface (tornado's ``listen`` without an
+  address) and outlives a process that ends without closing it: :class:`Viewer` starts
+  :mod:`paminsa_pin.meshcat_server` instead (the page on ``host``, 127.0.0.1 by default; the
+  server ends with its owner, however the owner ends).
 * Colour **can** be animated: a ``"material.color"`` track of type ``"color"`` (three.js binding
   ``.material.color``), but on the mesh itself, which meshcat keeps at ``<node>/<object>``
   under the node whose transform is set (on ``<node>`` the binding fails: a Group has no
@@ -44,9 +48,7 @@ import base64
 import contextlib
 import io
 import math
-import os
 import re
-import signal
 from pathlib import Path
 
 import meshcat
@@ -63,6 +65,7 @@ from pinocchio.visualize import MeshcatVisualizer
 
 from ._arrays import as_batch, as_single
 from .geometry import NOMINAL_POSE
+from .meshcat_server import LOOPBACK, MeshcatServer, start_server
 from .robot import Paminsa
 from .trajectory import sample_times
 
@@ -148,15 +151,25 @@ class Viewer:
     robot : Paminsa
         The machine to draw (its ``visual_model`` of URDF boxes, cylinders and spheres).
     url : str, optional
-        ``None`` (default): start a meshcat server of our own on the first free ports
-        (7000/6000 or the next ones), print ``meshcat viewer: <web url>`` and stop it in
-        :meth:`close`. Otherwise the **ZMQ URL** of a running server, e.g.
+        ``None`` (default): start a meshcat server of our own
+        (:func:`paminsa_pin.meshcat_server.start_server`) on ``host``, print
+        ``meshcat viewer: <web url>`` and stop it in :meth:`close`; it never outlives this
+        process, however the process ends. Otherwise the **ZMQ URL** of a running server, e.g.
         ``"tcp://127.0.0.1:6000"`` (the ``zmq_url`` that ``meshcat-server`` prints, or
         :attr:`zmq_url` of another Viewer); the server is attached to and never stopped. The
         scene is shared: attaching (re)loads the robot under the same paths, sets the default
         view and draws the nominal pose. A web URL (``http://…/static/``) is refused with a
         ValueError (the ZMQ port cannot be derived from it); a server that does not answer
         within ``timeout`` gives a ConnectionError.
+    host : str
+        Address our server's web page listens on: ``"127.0.0.1"`` (default), this machine only.
+        ``"0.0.0.0"`` (every IPv4 interface) or one interface's address exposes it on purpose:
+        anyone who can reach the port can open the scene and follow it through its websocket.
+        The server's ZeroMQ socket (the drawing commands) stays on 127.0.0.1 whatever the host.
+    port : int, optional
+        Our server's web port: ``None`` (default) the first free one from 7000 (its ZeroMQ
+        port the first free one from 6000), ``0`` free ports the system picks, else that port
+        (an OSError if it is taken; the ZeroMQ port is then picked by the system).
     show_cut_frames : bool
         Also draw a small yellow sphere (radius 16 mm) at every closure frame ``closedloopN_A``.
     open_browser : bool
@@ -172,15 +185,16 @@ class Viewer:
         Pinocchio's visualizer; the robot is under ``/meshcat/paminsa/visuals``.
     url, zmq_url : str
         Web URL (open it in a browser) and ZMQ URL (give it to another Viewer) of the server.
-    server_proc : subprocess.Popen or None
-        The server process this viewer started (None when attached).
+    server : paminsa_pin.meshcat_server.MeshcatServer or None
+        The server this viewer started (None when attached); ``server_proc`` is its process.
     animation : meshcat.animation.Animation or None
         The last animation sent by :meth:`play`.
     """
 
-    def __init__(self, robot: Paminsa, url: str | None = None, *, show_cut_frames: bool = False,
-                 open_browser: bool = False, timeout: float = 5.0):
+    def __init__(self, robot: Paminsa, url: str | None = None, *, host: str = LOOPBACK, port: int | None = None,
+                 show_cut_frames: bool = False, open_browser: bool = False, timeout: float = 5.0):
         self._closed = True  # until the server is up, for __del__
+        self.server: MeshcatServer | None = None
         self.server_proc = None
         self.robot = robot
         self.animation: meshcat.animation.Animation | None = None
@@ -194,10 +208,21 @@ class Viewer:
                     f"url must be the ZMQ url of a running meshcat server, like 'tcp://127.0.0.1:6000' "
                     f"(meshcat-server prints it as zmq_url), got {url!r}"
                 )
+            if host != LOOPBACK or port is not None:
+                raise ValueError("host and port apply to a server this viewer starts, not to one attached by url "
+                                 f"(got host={host!r}, port={port!r} with url={url!r})")
             _probe_server(url, timeout)
-        with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints two lines of its own
-            self.vis = meshcat.Visualizer(zmq_url=url)
-        self.server_proc = self.vis.window.server_proc if url is None else None
+        else:
+            self.server = start_server(host, port, zmq_port=None if port is None else 0)
+            self.server_proc = self.server.proc
+            url = self.server.zmq_url
+        try:
+            with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints two lines of its own
+                self.vis = meshcat.Visualizer(zmq_url=url)  # attaches (our server is already up)
+        except BaseException:
+            if self.server is not None:
+                self.server.stop()
+            raise
         self._closed = False
         self.zmq_url = self.vis.window.zmq_url
         self.url = self.vis.url()
@@ -466,7 +491,7 @@ class Viewer:
         return self._closed
 
     def close(self) -> None:
-        """Disconnect; stop the server if this viewer started it (by its pid). Idempotent."""
+        """Disconnect; stop the server if this viewer started it. Idempotent."""
         if self._closed:
             return
         self._closed = True
@@ -474,20 +499,8 @@ class Viewer:
         if vis is not None:
             with contextlib.suppress(Exception):
                 vis.window.zmq_socket.close(linger=0)
-        proc = self.server_proc
-        if proc is not None and proc.poll() is None:
-            with contextlib.suppress(ProcessLookupError):
-                os.kill(proc.pid, signal.SIGTERM)
-            try:
-                proc.wait(timeout=5)
-            except Exception:
-                with contextlib.suppress(ProcessLookupError):
-                    os.kill(proc.pid, signal.SIGKILL)
-                proc.wait(timeout=5)
-        if proc is not None:
-            for stream in (proc.stdout, proc.stderr):
-                with contextlib.suppress(Exception):
-                    stream.close()
+        if self.server is not None:
+            self.server.stop()
 
     def __enter__(self) -> Viewer:
         return self
