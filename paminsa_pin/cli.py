@@ -216,19 +216,23 @@ def cmd_dynamics(args):
 @contextlib.contextmanager
 def _ended_like_ctrl_c(*signums):
     """SIGTERM and SIGHUP (a closed terminal) raise KeyboardInterrupt here, as Ctrl-C does, so that
-    ``view`` stops its server and ends as after Ctrl-C (in the main thread; elsewhere unchanged)."""
+    ``view`` stops its server and ends as after Ctrl-C (in the main thread; elsewhere unchanged). A
+    signal this process was told to ignore stays ignored (``nohup paminsa view``)."""
     import signal
     import threading
 
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    previous = {s: signal.signal(s, signal.default_int_handler) for s in signums}
+    previous = {s: signal.getsignal(s) for s in signums}
+    for s, handler in previous.items():
+        if handler is not signal.SIG_IGN:
+            signal.signal(s, signal.default_int_handler)
     try:
         yield
     finally:
         for s, handler in previous.items():
-            signal.signal(s, handler)
+            signal.signal(s, signal.SIG_DFL if handler is None else handler)
 
 
 def cmd_view(args):
