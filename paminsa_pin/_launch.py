@@ -64,14 +64,20 @@ def interrupts_not_lost():
     Python cannot raise an exception out of those: it reports it as "unraisable" and goes on, so
     the KeyboardInterrupt was printed as "Exception ignored" and the work went on to its end. Here
     such an interrupt is delivered again (``signal.raise_signal``), and is raised in the work's own
-    code at its next step (10 ms later: raised at once, it would land in the hook itself)."""
+    code at its next step (10 ms later: raised at once, it would land in the hook itself). One
+    still pending when the work ends is dropped: the work is over, done or interrupted."""
     import threading
 
     previous = sys.unraisablehook
+    active = True
+
+    def deliver() -> None:
+        if active:
+            signal.raise_signal(signal.SIGINT)
 
     def hook(unraisable) -> None:
         if unraisable.exc_type is not None and issubclass(unraisable.exc_type, KeyboardInterrupt):
-            threading.Timer(0.01, signal.raise_signal, (signal.SIGINT,)).start()
+            threading.Timer(0.01, deliver).start()
         else:
             previous(unraisable)
 
@@ -79,7 +85,31 @@ def interrupts_not_lost():
     try:
         yield
     finally:
+        active = False
         sys.unraisablehook = previous
+
+
+def _handled_interrupt_exit(status: int) -> None:
+    """End the process with ``status`` although an interrupt went through code run by ``PyRun_*``.
+
+    CPython remembers a KeyboardInterrupt that ends such a run (some compiled extensions run
+    Python code that way) in a flag of the interpreter, even when the interrupt is caught later,
+    and after its shutdown kills itself with SIGINT (exit status −2) instead of returning the
+    status. The flag is cleared where the interpreter exports it (CPython 3.11); elsewhere the
+    process ends here, after the exit functions and with its output flushed."""
+    import ctypes
+
+    try:
+        ctypes.c_int.in_dll(ctypes.pythonapi, "_Py_UnhandledKeyboardInterrupt").value = 0
+    except (ValueError, AttributeError, OSError):  # not exported (CPython ≥ 3.12 keeps it in _PyRuntime)
+        import atexit
+        import os
+
+        atexit._run_exitfuncs()
+        for stream in (sys.stdout, sys.stderr):
+            with contextlib.suppress(Exception):
+                stream.flush()
+        os._exit(status)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -99,6 +129,8 @@ def main(argv: list[str] | None = None) -> int:
             raise
         status = report_interrupt(exc)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if status == INTERRUPTED:
+        _handled_interrupt_exit(status)
     return status
 
 
