@@ -480,6 +480,55 @@ def bench_study(c: Context) -> list[dict]:
     ]
 
 
+def _paminsa_command() -> list[str]:
+    """The installed console script next to this interpreter, else its launcher module."""
+    exe = Path(sys.executable).with_name("paminsa")
+    return [str(exe)] if exe.exists() else [sys.executable, "-m", "paminsa_pin"]
+
+
+def bench_startup(c: Context) -> list[dict]:
+    """Start-up of whole ``paminsa`` processes against ``python -c "import pinocchio, numpy"``.
+
+    Paired runs: each repetition runs the baseline and the three commands one after the other,
+    in alternating order (forward, then backward), and each command's ratio is taken against the
+    baseline of its own repetition; the median of the ratios is the figure, their spread is in
+    the extras. One warm-up round first (page cache, the kernels' compiled cache).
+    """
+    base = [sys.executable, "-c", "import pinocchio, numpy"]
+    cmd = _paminsa_command()
+    rows = [("`paminsa --version`", [*cmd, "--version"], "<= 1.3"),
+            ("`paminsa --help`", [*cmd, "--help"], "<= 1.3"),
+            ("`paminsa statics 0.05 -0.03 60deg -0.3` (one pose)", [*cmd, "statics", "0.05", "-0.03", "60deg", "-0.3"],
+             "<= 3")]
+
+    def wall(args) -> float:
+        t0 = time.perf_counter()
+        p = subprocess.run(args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        dt = time.perf_counter() - t0
+        if p.returncode != 0:
+            raise RuntimeError(f"{' '.join(args)} failed ({p.returncode}): {p.stderr[-300:]}")
+        return dt
+
+    for args in [base, *(r[1] for r in rows)]:
+        wall(args)
+    reps = 3 if c.quick else 9
+    baselines, times = [], {name: [] for name, _, _ in rows}
+    for rep in range(reps):
+        order = [None, *range(len(rows))]
+        for k in order if rep % 2 == 0 else order[::-1]:
+            if k is None:
+                baselines.append(wall(base))
+            else:
+                times[rows[k][0]].append(wall(rows[k][1]))
+    out = []
+    for name, _, target in rows:
+        ratios = [t / b for t, b in zip(times[name], baselines)]
+        out.append(item(f"start-up: {name}", statistics.median(times[name]), "s", statistics.median(ratios),
+                        '`python -c "import pinocchio, numpy"` (paired runs)', target, repeats=reps,
+                        ratio_min=min(ratios), ratio_max=max(ratios), baseline_s=statistics.median(baselines)))
+    return out
+
+
 def bench_memory(c: Context) -> list[dict]:
     exe = shutil.which("paminsa")
     cmd = [exe] if exe else [sys.executable, "-m", "paminsa_pin.cli"]
@@ -519,6 +568,7 @@ ITEMS = [
     ("naive", bench_naive),
     ("study", bench_study),
     ("memory", bench_memory),
+    ("startup", bench_startup),
 ]
 
 

@@ -298,7 +298,7 @@ def cmd_report(args):
     source = None if args.params is None else str(args.params)
     with contextlib.redirect_stdout(sys.stderr if args.json else sys.stdout):  # stdout: the JSON only
         numbers = run_report(_params(args), args.out, params_source=source, map_resolution=args.resolution,
-                             progress=not args.json)
+                             progress=not args.json, engines=args.engines)
     files = [str(args.out / f) for f in numbers["files"].values()]
     if args.json:
         print(json.dumps(numbers, indent=2))
@@ -335,6 +335,21 @@ def working_mode_option() -> argparse.ArgumentParser:
     return parent
 
 
+#: the report's optional engines (the keys of :data:`paminsa_pin.report.ENGINES`, not imported here)
+REPORT_ENGINES = ("mujoco", "exudyn")
+
+
+def _engine_names(text: str) -> tuple[str, ...]:
+    names = tuple(n.strip() for n in text.split(",") if n.strip())
+    if names == ("none",):
+        return ()
+    unknown = [n for n in names if n not in REPORT_ENGINES]
+    if unknown or not names:
+        raise argparse.ArgumentTypeError(f"must be engine names among {', '.join(REPORT_ENGINES)} separated by "
+                                         f"commas, or 'none', got {text!r}")
+    return names
+
+
 def add_report(sub):
     p = sub.add_parser("report", parents=[params_option(), json_option()],
                        help="the main job: the whole analysis into a folder")
@@ -342,6 +357,9 @@ def add_report(sub):
                    help="output folder (default: report)")
     p.add_argument("--resolution", metavar="N", type=grid_points, default=200,
                    help="torque-map grid points per axis (≥ 2)")
+    p.add_argument("--engines", metavar="NAMES", type=_engine_names, default=None,
+                   help=f"the optional engines to run, comma-separated ({', '.join(REPORT_ENGINES)}) or 'none' "
+                        f"(default: every one installed)")
     p.set_defaults(func=cmd_report)
 
 

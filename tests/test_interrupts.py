@@ -1,12 +1,15 @@
 """Ctrl-C is an interrupt wherever it lands: a real SIGINT at many instants of a command's life.
 
-Instants over the start-up of ``paminsa statics`` (the interpreter done, the imports of numpy,
-Pinocchio, numba and the package, the model's construction, the work) and over every stage of a
-small ``paminsa report`` (its progress bar's stage names, timed in a first run, give the stage
-windows). Each interrupted run must exit 130 with exactly ``paminsa: interrupted`` on stderr,
-nothing on stdout, and leave no report folder (finished or partial). A signal that arrives once
-the command has finished (its output complete) is ignored by design: such a run must be a
-complete, successful one, and it does not count among the interrupts.
+Ten instants over the start-up of ``paminsa statics`` (after the interpreter's own start-up: the
+imports of numpy, Pinocchio, numba and the package, the model's construction, the work), spread
+over its duration measured in a first run; and fifteen in a small ``paminsa report``: two in its
+imports, then in each of its stages, located live by the stage names of its progress bar (so the
+instants follow the machine's load and a first compilation of the kernels), the engines stage
+(MuJoCo, EXUDYN) included. Each interrupted run must exit 130 with one line on stderr
+(``paminsa: interrupted``, after the progress bar's own line when there is one), nothing on
+stdout, and leave no report folder (finished or partial). A signal that arrives once a command
+has finished (its output complete) is ignored by design: such a ``statics`` run must be a complete,
+successful one, and it does not count among the interrupts.
 
 The commands run as ``python -m paminsa_pin`` (the console script's launcher,
 ``paminsa_pin._launch:main``). The interpreter's own start-up (its ``site`` module and the
@@ -15,7 +18,6 @@ it (1.5 × the life of ``python -c pass``, measured here)."""
 
 from __future__ import annotations
 
-import itertools
 import os
 import re
 import select
@@ -120,33 +122,49 @@ def test_ctrl_c_over_the_start_up_of_a_command(tmp_path, interpreter_start):
     assert check(results, (0, out, ""), tmp_path) >= 8, results
 
 
-def _remove_report(folder: Path) -> None:
-    for p in sorted(folder.iterdir()):
-        p.unlink()
-    folder.rmdir()
+def interrupted_in_stage(args: list[str], cwd: Path, stage: str, delay: float) -> tuple[int, str, str]:
+    """Run a report with its progress bar and send SIGINT ``delay`` s after the bar names ``stage``."""
+    proc = _start(args, cwd)
+    err = b""
+    try:
+        while stage not in re.findall(r", (\w+)\]", err.decode(errors="replace")):
+            if not select.select([proc.stderr], [], [], 600)[0] or not (chunk := os.read(proc.stderr.fileno(), 65536)):
+                raise AssertionError(f"the report ended before its stage {stage!r}: {err.decode()[-2000:]}")
+            err += chunk
+        time.sleep(delay)
+        proc.send_signal(signal.SIGINT)
+        out, rest = proc.communicate(timeout=600)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+    return proc.returncode, out.decode(), (err + rest).decode()
 
 
-def test_ctrl_c_over_every_stage_of_a_report(tmp_path, interpreter_start):
-    """Two instants in the start-up before the first stage, then one in each stage (at 30 % and
-    70 % of the stages longer than 0.3 s), the last at 97 % of the run."""
-    duration, status, out, err, stages = timed_run(REPORT, tmp_path)  # with its progress bar: the stages
-    assert status == 0 and out.startswith("written:"), err
-    assert list(stages) == STAGES, stages  # every stage seen, in order
-    assert (tmp_path / "rep" / "report.json").exists()
-    _remove_report(tmp_path / "rep")
-    edges = [*stages.values(), duration]
-    instants = [interpreter_start, (interpreter_start + edges[0]) / 2]
-    for begin, end in itertools.pairwise(edges):
-        instants += [begin + f * (end - begin) for f in ((0.3, 0.7) if end - begin > 0.3 else (0.5,))]
-    instants.append(0.97 * duration)
+def one_line_after_the_bar(err: str) -> bool:
+    """stderr is the progress bar's one line (ended first), then ``paminsa: interrupted``."""
+    bar, _, last = err.rpartition("paminsa: interrupted\n")
+    return last == "" and (bar == "" or re.fullmatch(r"(\rpaminsa report:[^\r\n]*)+\] *\n", bar) is not None)
+
+
+@pytest.mark.parametrize("engines", ["none", "installed"])
+def test_ctrl_c_in_every_stage_of_a_report(tmp_path, interpreter_start, engines):
+    """SIGINT in each stage of a small report (``--resolution 3``), as its progress bar names it:
+    at once and, for the maps and dynamics, 1 s later; the engines stage (MuJoCo, EXUDYN) 1.5 s
+    and 6 s into its solves. Before the first stage (the imports), at two instants."""
+    args = [*REPORT, *(["--engines", "none"] if engines == "none" else [])]
+    if engines == "none":
+        cases = [(stage, 0.0) for stage in STAGES] + [("maps", 1.0), ("dynamics", 1.0)]
+    else:
+        cases = [("engines", 1.5), ("engines", 6.0)]
     results = []
-    for instant in instants:
-        result = interrupted_at([*REPORT, "--json"], tmp_path, instant)  # no bar: stderr is the one line
-        results.append((instant, result[0]))
-        if result != INTERRUPTED:  # finished before the signal: a whole report (then removed)
-            assert result[0] == 0 and result[2] == "" and '"files"' in result[1], f"SIGINT at {instant:.3f} s: {result}"
-            assert instant >= edges[-2], f"SIGINT at {instant:.3f} s, before the last stage, was lost"
-            _remove_report(tmp_path / "rep")
-        assert list(tmp_path.iterdir()) == [], f"SIGINT at {instant:.3f} s left a report folder behind"
-    assert sum(status == 130 for _, status in results) >= len(instants) - 2, results
-    assert len(instants) >= 12
+    for stage, delay in cases:
+        status, out, err = interrupted_in_stage(args, tmp_path, stage, delay)
+        results.append((stage, delay, status))
+        assert status == 130 and out == "", f"SIGINT {delay} s into {stage}: {status} {out!r} {err[-2000:]!r}"
+        assert one_line_after_the_bar(err) and "Traceback" not in err, f"SIGINT {delay} s into {stage}: {err!r}"
+        assert list(tmp_path.iterdir()) == [], f"SIGINT {delay} s into {stage} left a report folder behind"
+    if engines == "none":  # and in the start-up, before the progress bar exists
+        for instant in (interpreter_start, 2 * interpreter_start):
+            assert interrupted_at([*args, "--json"], tmp_path, instant) == INTERRUPTED, instant
+        assert list(tmp_path.iterdir()) == []
