@@ -549,3 +549,60 @@ def test_efforts_csv(capsys, robot, tmp_path):
     expected = np.column_stack([traj.t, traj.pose, tau])
     assert data.shape == (len(traj), 9)
     assert np.all(np.abs(data - expected) <= 5e-9 * np.abs(expected))  # %.9g: half a unit of the 9th digit
+
+
+# ---------------------------------------------------------------------------------- 10. start-up in proportion
+HEAVY = ("numpy", "pinocchio", "numba", "scipy", "matplotlib", "dask", "distributed", "pandas", "meshcat", "tornado")
+
+
+def imported_by(*args: str) -> set[str]:
+    """The top-level packages ``python -X importtime -m paminsa_pin ARGS`` imports (its status 0)."""
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
+    p = subprocess.run([sys.executable, "-X", "importtime", "-m", "paminsa_pin", *args], capture_output=True,
+                       text=True, env=env, timeout=300)
+    assert p.returncode == 0, p.stderr[-2000:]
+    names = [line.rsplit("|", 1)[1].strip() for line in p.stderr.splitlines() if line.startswith("import time:")]
+    return {n.split(".")[0] for n in names} | set(names)
+
+
+@pytest.mark.parametrize("args", [["--version"], ["--help"], ["statics", "--help"], ["report", "--help"]],
+                         ids=" ".join)
+def test_the_parser_imports_nothing_heavy(args):
+    assert imported_by(*args) & set(HEAVY) == set()
+
+
+def test_a_one_pose_statics_imports_only_what_it_uses():
+    modules = imported_by(*["statics", *S_ARGS])
+    assert {"numpy", "pinocchio", "numba", "paminsa_pin.paper"} <= modules  # the work
+    unused = {"scipy.ndimage", "scipy.interpolate", "matplotlib", "dask", "pandas", "meshcat", "tqdm",
+              "paminsa_pin.report", "paminsa_pin.simulation", "paminsa_pin.maps", "paminsa_pin.visualize"}
+    assert modules & unused == set()
+
+
+def test_every_subcommand_prints_its_full_usage(capsys):
+    parser = cli.build_parser()
+    commands = parser._subparsers._group_actions[0].choices  # the subparsers, by name
+    assert list(commands) == ["report", "ik", "statics", "balance", "dynamics", "view", "urdf", "mjcf", "study"]
+    for name, sub in commands.items():
+        status, out, err = call(capsys, name, "--help")
+        assert (status, err) == (0, ""), name
+        assert out == sub.format_help() and out.startswith(f"usage: paminsa {name}")
+        for action in sub._actions:  # every option and argument is listed
+            assert all(opt in out for opt in action.option_strings), (name, action)
+
+
+def test_the_package_imports_its_names_on_first_use():
+    code = ("import sys, paminsa_pin as pp; assert 'numpy' not in sys.modules, 'numpy at import'; "
+            "assert set(pp.__all__) <= set(dir(pp)); "
+            "values = {n: getattr(pp, n) for n in pp.__all__}; "
+            "from paminsa_pin.robot import Paminsa; from paminsa_pin.balancing import balance; "
+            "from paminsa_pin._version import read_version; "
+            "assert values['Paminsa'] is Paminsa and values['balance'] is balance; "
+            "assert values['__version__'] == read_version(); "
+            "assert pp.geometry.NOMINAL_POSE is values['NOMINAL_POSE']; "
+            "assert pp.trajectory is sys.modules['paminsa_pin.trajectory']; "
+            "ns = {}; exec('from paminsa_pin import *', ns); assert set(pp.__all__) <= set(ns)\n"
+            "try:\n    pp.no_such_name\nexcept AttributeError as exc:\n    print(exc)")
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=300)
+    assert (p.returncode, p.stdout, p.stderr) == (0, "module 'paminsa_pin' has no attribute 'no_such_name'\n", "")
