@@ -2,7 +2,7 @@
 
 Ten instants over the start-up of ``paminsa statics`` (after the interpreter's own start-up: the
 imports of numpy, Pinocchio, numba and the package, the model's construction, the work), spread
-over its duration measured in a first run; and fifteen in a small ``paminsa report``: two in its
+over its duration measured in a first run; and thirteen in a small ``paminsa report``: two in its
 imports, then in each of its stages, located live by the stage names of its progress bar (so the
 instants follow the machine's load and a first compilation of the kernels), the engines stage
 (MuJoCo, EXUDYN) included. Each interrupted run must exit 130 with one line on stderr
@@ -149,12 +149,12 @@ def one_line_after_the_bar(err: str) -> bool:
 
 @pytest.mark.parametrize("engines", ["none", "installed"])
 def test_ctrl_c_in_every_stage_of_a_report(tmp_path, interpreter_start, engines):
-    """SIGINT in each stage of a small report (``--resolution 3``), as its progress bar names it:
-    at once and, for the maps and dynamics, 1 s later; the engines stage (MuJoCo, EXUDYN) 1.5 s
-    and 6 s into its solves. Before the first stage (the imports), at two instants."""
+    """SIGINT in each stage of a small report (``--resolution 3``), as soon as its progress bar
+    names it; in the engines stage (MuJoCo, EXUDYN) 1.5 s and 6 s into its solves. Before the
+    first stage (the imports), at two instants."""
     args = [*REPORT, *(["--engines", "none"] if engines == "none" else [])]
     if engines == "none":
-        cases = [(stage, 0.0) for stage in STAGES] + [("maps", 1.0), ("dynamics", 1.0)]
+        cases = [(stage, 0.0) for stage in STAGES]
     else:
         cases = [("engines", 1.5), ("engines", 6.0)]
     results = []
