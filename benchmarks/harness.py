@@ -511,7 +511,7 @@ def bench_startup(c: Context) -> list[dict]:
 
     for args in [base, *(r[1] for r in rows)]:
         wall(args)
-    reps = 3 if c.quick else 9
+    reps = 2 if c.quick else 9
     baselines, times = [], {name: [] for name, _, _ in rows}
     for rep in range(reps):
         order = [None, *range(len(rows))]

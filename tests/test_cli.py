@@ -199,7 +199,7 @@ def _children(pid: int) -> set[int]:
 
 @pytest.mark.skipif(not Path("/proc/self/task").exists(), reason="reads child processes from /proc (Linux)")
 def test_view_serves_until_ctrl_c():
-    proc = popen("view")
+    proc = popen("view", "--port", "0")
     try:
         lines = read_until(proc, "until Ctrl-C")
         match = re.fullmatch(r"serving (http://127\.0\.0\.1:\d+/static/) until Ctrl-C\n", lines[-1])
@@ -222,7 +222,7 @@ def test_view_serves_until_ctrl_c():
 
 
 def test_view_seconds(capsys):
-    status, out, err = call(capsys, "view", "--seconds", "0.2")
+    status, out, err = call(capsys, "view", "--seconds", "0.2", "--port", "0")
     assert status == 0, err
     assert re.search(r"^serving http://127\.0\.0\.1:\d+/static/ for 0\.2 s$", out, re.MULTILINE), out
 
@@ -495,6 +495,10 @@ def test_ctrl_c_during_report(tmp_path, progress):
         (["view", "--html", "no/such/page.html"], "folder 'no/such' does not exist"),
         (["urdf", "--out", "no/such/dir"], "folder 'no/such' does not exist"),
         (["mjcf", "--out", "no/such/paminsa.xml"], "folder 'no/such' does not exist"),
+        (["view", "--url", "tcp://127.0.0.1:6000", "--port", "0"], "--host and --port apply to the server view"),
+        (["view", "--host", "example.org"], "argument --host: must be an IP address like 127.0.0.1"),
+        (["view", "--port", "70000"], "argument --port: must be a port number in [0, 65535]"),
+        (["report", "--engines", "adams"], "argument --engines: must be engine names among mujoco, exudyn"),
     ],
 )
 def test_arguments_checked_before_any_work(capsys, monkeypatch, tmp_path, args, message):
@@ -606,3 +610,13 @@ def test_the_package_imports_its_names_on_first_use():
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=300)
     assert (p.returncode, p.stdout, p.stderr) == (0, "module 'paminsa_pin' has no attribute 'no_such_name'\n", "")
+
+
+def test_report_engines_option_names_the_report_engines():
+    from paminsa_pin.report import ENGINES
+
+    assert tuple(ENGINES) == cli.REPORT_ENGINES
+    parser = cli.build_parser()
+    assert parser.parse_args(["report", "--engines", "none"]).engines == ()
+    assert parser.parse_args(["report", "--engines", "exudyn, mujoco"]).engines == ("exudyn", "mujoco")
+    assert parser.parse_args(["report"]).engines is None  # every one installed

@@ -153,14 +153,9 @@ def test_ctrl_c_in_every_stage_of_a_report(tmp_path, interpreter_start, engines)
     names it; in the engines stage (MuJoCo, EXUDYN) 1.5 s and 6 s into its solves. Before the
     first stage (the imports), at two instants."""
     args = [*REPORT, *(["--engines", "none"] if engines == "none" else [])]
-    if engines == "none":
-        cases = [(stage, 0.0) for stage in STAGES]
-    else:
-        cases = [("engines", 1.5), ("engines", 6.0)]
-    results = []
+    cases = [(stage, 0.0) for stage in STAGES] if engines == "none" else [("engines", 1.5), ("engines", 6.0)]
     for stage, delay in cases:
         status, out, err = interrupted_in_stage(args, tmp_path, stage, delay)
-        results.append((stage, delay, status))
         assert status == 130 and out == "", f"SIGINT {delay} s into {stage}: {status} {out!r} {err[-2000:]!r}"
         assert one_line_after_the_bar(err) and "Traceback" not in err, f"SIGINT {delay} s into {stage}: {err!r}"
         assert list(tmp_path.iterdir()) == [], f"SIGINT {delay} s into {stage} left a report folder behind"

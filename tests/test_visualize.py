@@ -1,6 +1,6 @@
-"""Tests of paminsa_pin.visualize: meshcat server life cycle, animation time base, bad input,
-and a real render of the saved page by headless Chromium (skipped when Chromium is missing:
-Debian package ``chromium``)."""
+"""Tests of paminsa_pin.visualize (every server on free ports, ``port=0``): meshcat server life
+cycle, animation time base, bad input, and a real render of the saved page by headless Chromium
+(skipped when Chromium is missing: Debian package ``chromium``)."""
 
 from __future__ import annotations
 
@@ -74,7 +74,7 @@ def red_mask(rgb: np.ndarray) -> np.ndarray:
 
 @pytest.fixture(scope="module")
 def viewer(robot):
-    with Viewer(robot) as v:
+    with Viewer(robot, port=0) as v:
         yield v
 
 
@@ -85,7 +85,7 @@ def traj(params):
 
 # ---------------------------------------------------------------------- rendering
 def test_platform_is_rendered_at_the_image_centre(chromium, robot, tmp_path, capsys):
-    with Viewer(robot, show_cut_frames=True) as v:
+    with Viewer(robot, port=0, show_cut_frames=True) as v:
         assert f"meshcat viewer: {v.url}" in capsys.readouterr().out
         v.display(NOMINAL_POSE)
         v.look_at()  # the default: whole robot, platform centre (0, 0, −0.3) at the image centre
@@ -114,7 +114,7 @@ def test_animation_plays_in_the_saved_page(chromium, robot, traj, tmp_path):
     final effort colours: leg 1's B10 bar is at its peak |τ1| at the end, hence red."""
     tau = robot.inverse_dynamics(traj.pose, traj.pose_dot, traj.pose_ddot)
     assert np.argmax(np.abs(tau[:, 0])) == len(traj) - 1  # the premise of the red check
-    with Viewer(robot) as v:
+    with Viewer(robot, port=0) as v:
         v.display(NOMINAL_POSE)
         v.look_at(eye=(1.0, -1.25, 0.1), target=(0.0, 0.0, -0.35))
         v.play(traj, efforts=tau)
@@ -131,7 +131,7 @@ def test_animation_plays_in_the_saved_page(chromium, robot, traj, tmp_path):
 
 # ---------------------------------------------------------------------- server life cycle
 def test_close_stops_the_server_and_is_idempotent(robot):
-    v = Viewer(robot)
+    v = Viewer(robot, port=0)
     pid = v.server_proc.pid
     assert _alive(pid) and not v.closed
     v.close()
@@ -140,7 +140,7 @@ def test_close_stops_the_server_and_is_idempotent(robot):
     with pytest.raises(RuntimeError, match="closed"):
         v.display(NOMINAL_POSE)
 
-    with Viewer(robot) as w:
+    with Viewer(robot, port=0) as w:
         pid = w.server_proc.pid
         assert _alive(pid)
     assert not _alive(pid)
