@@ -511,7 +511,7 @@ def bench_startup(c: Context) -> list[dict]:
 
     for args in [base, *(r[1] for r in rows)]:
         wall(args)
-    reps = 2 if c.quick else 9
+    reps = 9
     baselines, times = [], {name: [] for name, _, _ in rows}
     for rep in range(reps):
         order = [None, *range(len(rows))]
@@ -577,7 +577,7 @@ def run(quick: bool = False, skip=(), log=print) -> dict:
     c = Context(quick)
     items = []
     for key, fn in ITEMS:
-        if key in skip or (quick and key == "memory"):
+        if key in skip or (quick and key in ("memory", "startup")):  # whole processes: full runs only
             continue
         t1 = time.perf_counter()
         new = fn(c)

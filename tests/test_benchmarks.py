@@ -34,7 +34,7 @@ def test_json_schema(results):
     groups = {it["group"] for it in items}
     assert {"inverse_dynamics", "statics", "paper_model", "inverse_geometry", "simulation", "context",
             "naive"} <= groups
-    assert "memory" not in groups  # skipped in quick mode
+    assert "memory" not in groups and "startup" not in groups  # skipped in quick mode (whole processes)
     for it in items:
         assert set(it) >= ITEM_KEYS, it
         assert isinstance(it["name"], str) and isinstance(it["unit"], str)

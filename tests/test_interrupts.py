@@ -2,7 +2,7 @@
 
 Ten instants over the start-up of ``paminsa statics`` (after the interpreter's own start-up: the
 imports of numpy, Pinocchio, numba and the package, the model's construction, the work), spread
-over its duration measured in a first run; and thirteen in a small ``paminsa report``: two in its
+over its shortest duration in three first runs; and thirteen in a small ``paminsa report``: two in its
 imports, then in each of its stages, located live by the stage names of its progress bar (so the
 instants follow the machine's load and a first compilation of the kernels), the engines stage
 (MuJoCo, EXUDYN) included. Each interrupted run must exit 130 with one line on stderr
@@ -115,9 +115,12 @@ def test_the_console_script_is_the_launcher():
 
 
 def test_ctrl_c_over_the_start_up_of_a_command(tmp_path, interpreter_start):
-    duration, status, out, err, _ = timed_run(STATICS, tmp_path)
+    runs = [timed_run(STATICS, tmp_path) for _ in range(3)]
+    _, status, out, err, _ = runs[0]
     assert status == 0 and err == "" and out.startswith("static efforts"), err
-    instants = [interpreter_start + (0.97 * duration - interpreter_start) * i / 9 for i in range(10)]
+    assert all(r[1:4] == runs[0][1:4] for r in runs)
+    duration = min(r[0] for r in runs)  # the shared machine's load varies: the instants fit the fastest run
+    instants = [interpreter_start + (0.9 * duration - interpreter_start) * i / 9 for i in range(10)]
     results = [(t, interrupted_at(STATICS, tmp_path, t)) for t in instants]
     assert check(results, (0, out, ""), tmp_path) >= 8, results
 
