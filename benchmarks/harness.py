@@ -156,6 +156,21 @@ def bench_inverse_dynamics(c: Context) -> list[dict]:
                  "bare pin.rnea", "<= 5", method="closed_form", stretch="<= 3")]
 
 
+def bench_base_wrench(c: Context) -> list[dict]:
+    """The wrench on the base along the paper-like trajectory (batched), per sample, and the peak
+    shaking of the whole trajectory (context)."""
+    from paminsa_pin import wrench
+
+    tr, r = c.traj, c.robot
+    n = len(tr) if not c.quick else 300
+    p, pd, pdd = tr.pose[:n], tr.pose_dot[:n], tr.pose_ddot[:n]
+    t = median_time(lambda: r.base_wrench(p, pd, pdd), repeat=c.rep) / n
+    tp = median_time(lambda: wrench.peak_shaking(r, tr), repeat=c.rep)
+    return [item("base wrench per sample", t * 1e6, "us", t / c.rnea, "bare pin.rnea", "<= 3", samples=n),
+            item("peak shaking along the paper-like trajectory", tp * 1e3, "ms", tp / len(tr) / c.rnea,
+                 "bare pin.rnea (per sample)", None, samples=len(tr))]
+
+
 def bench_statics(c: Context) -> list[dict]:
     from paminsa_pin import maps
 
@@ -239,6 +254,16 @@ class MujocoSteps:
     def per_step(self, repeat: int) -> float:
         return median_time(self.steps, repeat=repeat) / 100
 
+    def steps_for(self, n: int):
+        """A function that takes n steps (in runs of 100 from the keyframe, n a multiple of 100)."""
+        runs = max(1, round(n / 100))
+
+        def run() -> None:
+            for _ in range(runs):
+                self.steps()
+
+        return run
+
     def per_inverse(self, repeat: int) -> float:
         self.reset()
         m, d, inverse = self.model, self.data, self.mujoco.mj_inverse
@@ -264,19 +289,43 @@ def bench_simulation(c: Context) -> list[dict]:
 
     t_exact = per_step()
     t_sampled = median_time(lambda: simulate(r, samples, (q, v), duration, dt, effort_times=ts), repeat=rep) / steps
+    t_track = median_time(lambda: simulate(r, samples, (q, v), duration, dt, effort_times=ts, reference=tr),
+                          repeat=rep) / steps
     t_kkt = per_step(integrator="kkt") if not c.quick else None
     out = [item("simulate with 50 Hz sampled efforts / with exact stage efforts", t_sampled * 1e6, "us per step",
                 t_sampled / t_exact, "simulate with exact efforts (per RK4 step)", "<= 1.5", simulated_s=duration),
+           item("simulate, tracking mode with 50 Hz efforts / exact stage efforts", t_track * 1e6, "us per step",
+                t_track / t_exact, "simulate with exact efforts, open loop (per RK4 step)", "<= 1.5",
+                simulated_s=duration, gains=[1.0e4, 200.0]),
            item("RK4 step at 1 ms, pose integrator", t_exact * 1e6, "us", t_exact / c.rnea,
                 "bare pin.rnea", None, simulated_s=duration, integrator="pose")]
     try:
         mj = MujocoSteps(r)
     except ImportError as exc:  # the MuJoCo extra is optional
         return [*out, {"name": "RK4 step at 1 ms / MuJoCo mj_step", "skipped": str(exc)}]
-    t_mj = mj.per_step(rep)
-    out.append(item("RK4 step at 1 ms / MuJoCo mj_step on to_mjcf(timestep=1e-3)", t_exact * 1e6, "us",
-                    t_exact / t_mj, "MuJoCo mj_step (RK4, 1 ms)", "<= 1", mj_step_us=t_mj * 1e6,
-                    stretch="<= 0.5", integrator="pose"))
+    # alternating repetitions: each times one 0.5-s run of ours (its set-up included) and as many
+    # mj_step right after it, in both modes (a 0.1-s run would charge 7 µs of set-up to every step)
+    pairs, long_steps = (9 if c.quick else 21), 500
+    exact_long = trajectory_efforts(r, tr, long_steps * dt, dt)
+    ours, theirs = [], []
+    run_mj = mj.steps_for(long_steps)
+    simulate(r, exact_long, (q, v), long_steps * dt, dt)
+    run_mj()
+    for _ in range(pairs):
+        t0 = time.perf_counter()
+        simulate(r, exact_long, (q, v), long_steps * dt, dt)
+        t1 = time.perf_counter()
+        run_mj()
+        t2 = time.perf_counter()
+        ours.append((t1 - t0) / long_steps)
+        theirs.append((t2 - t1) / long_steps)
+    ratios = [a / b for a, b in zip(ours, theirs)]
+    t_pose, t_mj = statistics.median(ours), statistics.median(theirs)
+    out.append(item("RK4 step at 1 ms / MuJoCo mj_step on to_mjcf(timestep=1e-3)", t_pose * 1e6, "us",
+                    statistics.median(ratios), "MuJoCo mj_step (RK4, 1 ms)", "<= 0.8", mj_step_us=t_mj * 1e6,
+                    stretch="<= 0.5", integrator="pose", repetitions=pairs, steps_per_repetition=long_steps,
+                    ratio_min=min(ratios), ratio_max=max(ratios),
+                    note="median of the per-repetition ratios, our run and mj_step alternating"))
     if t_kkt is not None:
         out.append(item("RK4 step at 1 ms, KKT integrator / MuJoCo mj_step", t_kkt * 1e6, "us", t_kkt / t_mj,
                         "MuJoCo mj_step (RK4, 1 ms)", None, integrator="kkt"))
@@ -557,8 +606,27 @@ def bench_memory(c: Context) -> list[dict]:
                  None, **extra)]
 
 
+def bench_cycle(c: Context) -> list[dict]:
+    """The Adept cycle timed under the default limits: TOPP-RA's solve with its coefficients and
+    its check (the whole pp.cycle.adept_cycle_time), and the scaled law as context."""
+    from paminsa_pin.cycle import adept_cycle_time
+    from paminsa_pin.limits import ActuatorLimits
+
+    r, lim = c.robot, ActuatorLimits.default()
+    res = adept_cycle_time(r, lim)
+    t = median_time(lambda: adept_cycle_time(r, lim), repeat=c.rep)
+    ts = median_time(lambda: adept_cycle_time(r, lim, method="scaled"), repeat=c.rep)
+    grid = int(res.there.grid.size)
+    return [item("Adept cycle, time-optimal solve (TOPP-RA, checked)", t * 1e3, "ms", t / c.rnea, "bare pin.rnea",
+                 "<= 3000", grid_points=grid, cycle_s=res.duration, margin=res.there.margin),
+            item("Adept cycle, scaled quintic law", ts * 1e3, "ms", ts / c.rnea, "bare pin.rnea", None,
+                 cycle_s=adept_cycle_time(r, lim, method="scaled").duration)]
+
+
 ITEMS = [
     ("inverse_dynamics", bench_inverse_dynamics),
+    ("cycle", bench_cycle),
+    ("base_wrench", bench_base_wrench),
     ("statics", bench_statics),
     ("paper_model", bench_paper),
     ("inverse_geometry", bench_inverse_geometry),

@@ -18,11 +18,12 @@ import importlib
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:  # what the names are, for type checkers and IDEs (imported on first use below)
-    from . import paper, trajectory
+    from . import cycle, dexterity, paper, trajectory, wrench
     from ._version import __version__
     from .balancing import balance
     from .exceptions import (
         ConvergenceError,
+        InfeasibleTaskError,
         PaminsaError,
         ParameterError,
         SingularityError,
@@ -30,7 +31,8 @@ if TYPE_CHECKING:  # what the names are, for type checkers and IDEs (imported on
         WorkspaceError,
     )
     from .geometry import NOMINAL_POSE
-    from .maps import TorqueMap, static_torque_map
+    from .limits import ActuatorLimits
+    from .maps import DexterityMap, TorqueMap, dexterity_map, static_torque_map
     from .parameters import Counterweight, PaminsaParameters
     from .robot import Paminsa, load
     from .simulation import SimulationResult, simulate
@@ -39,8 +41,11 @@ if TYPE_CHECKING:  # what the names are, for type checkers and IDEs (imported on
 #: public name → the module (relative to the package) that defines it; a module's own name maps to ""
 _EXPORTS = {
     "NOMINAL_POSE": "geometry",
+    "ActuatorLimits": "limits",
     "ConvergenceError": "exceptions",
     "Counterweight": "parameters",
+    "DexterityMap": "maps",
+    "InfeasibleTaskError": "exceptions",
     "Paminsa": "robot",
     "PaminsaError": "exceptions",
     "PaminsaParameters": "parameters",
@@ -53,17 +58,24 @@ _EXPORTS = {
     "WorkspaceError": "exceptions",
     "__version__": "_version",
     "balance": "balancing",
+    "cycle": "",
+    "dexterity": "",
+    "dexterity_map": "maps",
     "load": "robot",
     "paper": "",
     "simulate": "simulation",
     "static_torque_map": "maps",
     "trajectory": "",
+    "wrench": "",
 }
 
 __all__ = [
     "NOMINAL_POSE",
+    "ActuatorLimits",
     "ConvergenceError",
     "Counterweight",
+    "DexterityMap",
+    "InfeasibleTaskError",
     "Paminsa",
     "PaminsaError",
     "PaminsaParameters",
@@ -76,11 +88,15 @@ __all__ = [
     "WorkspaceError",
     "__version__",
     "balance",
+    "cycle",
+    "dexterity",
+    "dexterity_map",
     "load",
     "paper",
     "simulate",
     "static_torque_map",
     "trajectory",
+    "wrench",
 ]
 
 

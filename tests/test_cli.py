@@ -524,7 +524,7 @@ def test_report_refuses_to_replace_the_current_folder(capsys, monkeypatch, tmp_p
 
 
 # ---------------------------------------------------------------------------------- 8. examples
-@pytest.mark.parametrize("example", ["torque_maps.py", "figs_6_7.py", "mujoco_validation.py"])
+@pytest.mark.parametrize("example", ["torque_maps.py", "figs_6_7.py", "mujoco_validation.py", "adept_cycle.py"])
 def test_examples_take_help(tmp_path, example):
     before = sorted(p.name for p in (ROOT / "examples").iterdir())
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
@@ -586,7 +586,8 @@ def test_a_one_pose_statics_imports_only_what_it_uses():
 def test_every_subcommand_prints_its_full_usage(capsys):
     parser = cli.build_parser()
     commands = parser._subparsers._group_actions[0].choices  # the subparsers, by name
-    assert list(commands) == ["report", "ik", "statics", "balance", "dynamics", "view", "urdf", "mjcf", "study"]
+    assert list(commands) == ["report", "ik", "statics", "balance", "dynamics", "cycle", "view", "urdf", "mjcf",
+                              "study"]
     for name, sub in commands.items():
         status, out, err = call(capsys, name, "--help")
         assert (status, err) == (0, ""), name
@@ -597,7 +598,7 @@ def test_every_subcommand_prints_its_full_usage(capsys):
 
 def test_the_package_imports_its_names_on_first_use():
     code = ("import sys, paminsa_pin as pp; assert 'numpy' not in sys.modules, 'numpy at import'; "
-            "assert set(pp.__all__) <= set(dir(pp)); "
+            "assert set(pp.__all__) <= set(dir(pp)) and set(pp.__all__) == set(pp._EXPORTS); "
             "values = {n: getattr(pp, n) for n in pp.__all__}; "
             "from paminsa_pin.robot import Paminsa; from paminsa_pin.balancing import balance; "
             "from paminsa_pin._version import read_version; "
