@@ -2,7 +2,7 @@
 
 Ten instants over the start-up of ``paminsa statics`` (after the interpreter's own start-up: the
 imports of numpy, Pinocchio, numba and the package, the model's construction, the work), spread
-over its shortest duration in three first runs; and thirteen in a small ``paminsa report``: two in its
+over its shortest duration in three first runs; and fourteen in a small ``paminsa report``: two in its
 imports, then in each of its stages, located live by the stage names of its progress bar (so the
 instants follow the machine's load and a first compilation of the kernels), the engines stage
 (MuJoCo, EXUDYN) included. Each interrupted run must exit 130 with one line on stderr
@@ -35,7 +35,8 @@ ROOT = Path(__file__).resolve().parents[1]
 COMMAND = [sys.executable, "-m", "paminsa_pin"]
 STATICS = ["statics", "0.05", "-0.03", "60deg", "-0.3"]
 REPORT = ["report", "--resolution", "3", "--out", "rep"]
-STAGES = ["model", "statics", "balancing", "maps", "dynamics", "engines", "replay", "animation", "report"]
+STAGES = ["model", "statics", "balancing", "maps", "dynamics", "at work", "engines", "replay", "animation",
+          "report"]
 INTERRUPTED = (130, "", "paminsa: interrupted\n")
 
 
@@ -68,7 +69,7 @@ def timed_run(args: list[str], cwd: Path) -> tuple[float, int, str, str, dict[st
                 out += chunk
             else:
                 err += chunk
-                for stage in re.findall(r", (\w+)\]", chunk.decode(errors="replace")):  # tqdm's postfix
+                for stage in re.findall(r", (\w[\w ]*?) *\]", chunk.decode(errors="replace")):  # tqdm's postfix
                     stages.setdefault(stage, time.monotonic() - t0)
     proc.wait()
     return time.monotonic() - t0, proc.returncode, out.decode(), err.decode(), stages
@@ -130,7 +131,7 @@ def interrupted_in_stage(args: list[str], cwd: Path, stage: str, delay: float) -
     proc = _start(args, cwd)
     err = b""
     try:
-        while stage not in re.findall(r", (\w+)\]", err.decode(errors="replace")):
+        while stage not in re.findall(r", (\w[\w ]*?) *\]", err.decode(errors="replace")):
             if not select.select([proc.stderr], [], [], 600)[0] or not (chunk := os.read(proc.stderr.fileno(), 65536)):
                 raise AssertionError(f"the report ended before its stage {stage!r}: {err.decode()[-2000:]}")
             err += chunk
