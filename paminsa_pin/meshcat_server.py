@@ -159,6 +159,9 @@ def start_server(host: str = LOOPBACK, port: int | None = None, *, zmq_port: int
                  timeout: float = 30.0) -> MeshcatServer:
     """Start a meshcat server process owned by this one; returns once it listens.
 
+    The server stops with :meth:`MeshcatServer.stop`, at this interpreter's exit, and in any
+    case when this process ends, however (module docstring).
+
     Parameters
     ----------
     host : str
@@ -170,9 +173,6 @@ def start_server(host: str = LOOPBACK, port: int | None = None, *, zmq_port: int
         ``0``: a free port the system picks; else that port (an OSError if it is taken).
     timeout : float
         Seconds to wait for the server to listen.
-
-    The server stops with :meth:`MeshcatServer.stop`, at this interpreter's exit, and in any
-    case when this process ends, however (module docstring).
     """
     host = _check_host(host)
     port, zmq_port = _check_port(port, "port"), _check_port(zmq_port, "zmq_port")
