@@ -215,6 +215,8 @@ def run_report(params: PaminsaParameters | None = None, out: str | Path = "repor
         Where the limits come from, named in the report (default: the assumed ones, or "given in
         Python").
 
+    Notes
+    -----
     Files: ``report.md``, ``report.html`` (self-contained), ``report.json``, ``fig3_*.png``,
     ``fig6_7_dynamics.png``, ``cycle_efforts.png``, ``shaking.png``, ``dexterity_map.png``,
     ``animation.html`` and each engine's figure.
