@@ -215,7 +215,6 @@ def run_report(params: PaminsaParameters | None = None, out: str | Path = "repor
         Where the limits come from, named in the report; default: the assumed motors, or
         "given in Python" for other limits.
 
-
     Notes
     -----
     Files: ``report.md``, ``report.html`` (self-contained), ``report.json``, ``fig3_*.png``,
