@@ -50,6 +50,7 @@ from .parameters import COUNTERWEIGHT_LOCATIONS, PaminsaParameters
 from .robot import Paminsa
 from .statics import Payload
 from .study.cli import add_parser as add_study
+from .study.optimize_cli import add_optimize
 
 #: units of a pose (x, y, θ, z), of the actuated joints (θ1, θ2, θ3, Z) and of the efforts (M1..M4)
 POSE_UNITS = ["m", "m", "rad", "m"]
@@ -342,7 +343,7 @@ def add_mjcf(sub):
 
 #: one function per subcommand, ``add(subparsers)``, in the order of ``paminsa --help``
 SUBCOMMANDS = [add_report, add_ik, add_statics, add_balance, add_dynamics, add_view, add_urdf, add_mjcf,
-               add_study]
+               add_study, add_optimize]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -7,8 +7,10 @@
 
 One concern per module: ``design`` (what a design is, its id), ``space`` (sampling, grids),
 ``metrics`` (:func:`evaluate`), ``boundary`` (the singularity-free radius), ``runner``
-(:func:`run`: schedulers, chunks, resume), ``store`` (the Parquet table), ``summary`` (Markdown
-and figures), ``config`` (STUDY.toml), ``cli`` (``paminsa study``).
+(:func:`run`: schedulers, chunks, resume), ``store`` (the Parquet table), ``optimize``
+(:func:`optimize`: NSGA-II/III on the runner), ``pareto`` (dominance with tolerances,
+hypervolume), ``summary`` (Markdown and figures), ``page`` (the interactive HTML page),
+``config`` (STUDY.toml), ``cli`` (``paminsa study``, ``paminsa optimize``).
 
 The names below are imported on first use (``paminsa``'s other subcommands do not pay for
 pandas, scipy.stats and Dask).
@@ -17,8 +19,9 @@ pandas, scipy.stats and Dask).
 import importlib
 
 _EXPORTS = {"METRICS": "metrics", "PoseSample": "metrics", "evaluate": "metrics", "run": "runner",
-            "Designs": "space", "DesignSpace": "space"}
-__all__ = ["METRICS", "DesignSpace", "Designs", "PoseSample", "evaluate", "run"]
+            "Designs": "space", "DesignSpace": "space", "optimize": "optimize",
+            "OptimizationResult": "optimize"}
+__all__ = ["METRICS", "DesignSpace", "Designs", "OptimizationResult", "PoseSample", "evaluate", "optimize", "run"]
 
 
 def __getattr__(name: str):

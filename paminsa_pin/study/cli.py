@@ -35,14 +35,19 @@ def add_parser(subparsers) -> None:
 
 def cmd_study(args) -> None:
     """Run the study of ``args.study`` and write its table and summary."""
+    from ..exceptions import ParameterError
     from .config import load_study
     from .runner import run
     from .summary import write_summary
 
     study = load_study(args.study)
+    if study.designs is None:
+        raise ParameterError(f"{args.study}: no [sampling] table, so no designs to run: add one "
+                             "(method, n, seed), or search the space with paminsa optimize")
     table = run(study.designs, scheduler=args.scheduler, workers=args.workers, out=args.out,
                 poses=study.poses, progress=not args.no_progress)
-    files = write_summary(table, Path(args.out).with_suffix(".md"), title=f"Design study {Path(args.study).name}")
+    files = write_summary(table, Path(args.out).with_suffix(".md"), title=f"Design study {Path(args.study).name}",
+                          base=study.designs.base)
     counts = table["status"].value_counts()
     print(f"{len(table)} designs ({table.attrs['evaluated']} evaluated now): "
           + ", ".join(f"{counts.get(s, 0)} {s}" for s in ("ok", "invalid", "failed")))

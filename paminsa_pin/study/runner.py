@@ -13,6 +13,7 @@ from __future__ import annotations
 import contextlib
 import math
 import os
+import sys
 import time
 from collections import deque
 from collections.abc import Callable, Iterator
@@ -107,14 +108,47 @@ def run(designs, *, base: PaminsaParameters | None = None, scheduler=None, worke
     todo = list({i: d for i, d in zip(ids, designs) if i not in results}.values())
     bar = tqdm(total=len(designs), initial=len(designs) - len(todo), unit="design", desc="study",
                disable=not progress)
+    try:
+        if todo and scheduler == "serial":
+            evaluate_missing(todo, base, poses, results, None, store=store, fill=fill, variables=variables,
+                             bar=bar, chunk_size=chunk_size, checkpoint_s=checkpoint_s)
+        elif todo:
+            with client_for(scheduler, workers) as client:
+                evaluate_missing(todo, base, poses, results, client, store=store, fill=fill, variables=variables,
+                                 bar=bar, chunk_size=chunk_size, max_in_flight=max_in_flight,
+                                 checkpoint_s=checkpoint_s)
+    finally:
+        bar.close()
+    rows = [{**results[i], **fill, **d} for i, d in zip(ids, designs)]
+    table = to_frame(rows, variables)
+    table.attrs.update(pose_sample=poses.metadata(), evaluated=len(todo))
+    if store is not None:
+        store.consolidate(table)
+    return table
+
+
+def evaluate_missing(todo: list[dict], base: PaminsaParameters, poses: PoseSample, results: dict[str, dict],
+                     client, *, store: ResultStore | None = None, fill: dict | None = None,
+                     variables: tuple[str, ...] = (), bar=None, chunk_size: int | None = None,
+                     max_in_flight: int | None = None, checkpoint_s: float = 10.0) -> None:
+    """Evaluate the designs ``todo`` (distinct, none in ``results``) into ``results`` (design_id → row).
+
+    The submission of :func:`run`, shared with :func:`~paminsa_pin.study.optimize.optimize`:
+    ``client`` ``None`` is the in-process loop, a ``dask.distributed.Client`` the chunked
+    submission with its bounded window and retries. With ``store``, rows are appended as part
+    files (every ``checkpoint_s`` seconds, and at the end even if interrupted), ``fill`` giving
+    the values of ``variables`` a design leaves out. ``bar`` (a tqdm bar) counts designs.
+    """
     pending: list[dict] = []
     last_write = time.monotonic()
+    fill = fill or {}
 
     def collect(rows: list[dict]) -> None:
         for row in rows:
             results[row["design_id"]] = row
         pending.extend(rows)
-        bar.update(len(rows))
+        if bar is not None:
+            bar.update(len(rows))
         if store is not None and time.monotonic() - last_write >= checkpoint_s:
             flush(store)
 
@@ -126,22 +160,14 @@ def run(designs, *, base: PaminsaParameters | None = None, scheduler=None, worke
         last_write = time.monotonic()
 
     try:
-        if todo and scheduler == "serial":
+        if client is None:
             for chunk in _chunks(todo, chunk_size or 1):
                 collect(evaluate_chunk(chunk, base, poses))
-        elif todo:
-            with client_for(scheduler, workers) as client:
-                _on_dask(client, todo, base, poses, collect, chunk_size, max_in_flight)
+        else:
+            _on_dask(client, todo, base, poses, collect, chunk_size, max_in_flight)
     finally:
-        bar.close()
         if store is not None:
             flush(store)
-    rows = [{**results[i], **fill, **d} for i, d in zip(ids, designs)]
-    table = to_frame(rows, variables)
-    table.attrs.update(pose_sample=poses.metadata(), evaluated=len(todo))
-    if store is not None:
-        store.consolidate(table)
-    return table
 
 
 def _base(designs, base: PaminsaParameters | None) -> PaminsaParameters:
@@ -183,11 +209,65 @@ def client_for(scheduler, workers: int | None = None):
     if isinstance(scheduler, Client):
         yield scheduler
     elif scheduler is None:
-        with embedded_cluster(workers or os.cpu_count() or 1) as cluster, Client(cluster) as client:
+        check_not_rerun_main()
+        with (_main_module_not_rerun(), embedded_cluster(workers or os.cpu_count() or 1) as cluster,
+              Client(cluster) as client):
             yield client
     else:
         with Client(scheduler) as client:
             yield client
+
+
+class MainModuleRerun(RuntimeError):
+    """The embedded cluster was asked for by a main module re-run in a spawned worker process."""
+
+
+#: the one line said where a spawned process re-runs a script that starts the embedded cluster
+GUARD_HINT = ("the embedded Dask cluster was started again inside one of its own worker processes, "
+              "which re-ran the main script: put the script's work under `if __name__ == \"__main__\":`")
+
+
+def check_not_rerun_main() -> None:
+    """Raise :class:`MainModuleRerun` (one line naming the guard) in a process started by
+    ``multiprocessing``'s spawn/forkserver that is re-running its parent's main module.
+
+    :func:`client_for` keeps the embedded cluster's own workers from re-running the main module
+    (:func:`_main_module_not_rerun`); this catches the other ways a script's unguarded top level
+    can be run again in a child (its own ``multiprocessing`` pool, a Dask cluster it made).
+    """
+    import multiprocessing
+
+    main = sys.modules.get("__main__")
+    if multiprocessing.parent_process() is not None and getattr(main, "__name__", "") == "__mp_main__":
+        raise MainModuleRerun(GUARD_HINT)
+
+
+@contextlib.contextmanager
+def _main_module_not_rerun():
+    """While the embedded cluster lives, its workers (spawned by the nannies, also when restarted)
+    do not run the main module again.
+
+    ``multiprocessing``'s spawn start method runs the parent's main script (``__main__.__file__``,
+    or the module of ``python -m``: ``__main__.__spec__``) in every child before its target, so a
+    script that calls :func:`run` at its top level without an ``if __name__ == "__main__":``
+    guard would start a cluster again in each worker (Python refuses: "Nanny failed to start"),
+    and a script read from standard input (``__file__`` = ``"<stdin>"``) cannot be found. The
+    workers run only the package's functions (designs travel as dicts), so they need nothing from
+    the main module: both attributes are hidden from ``multiprocessing`` meanwhile and put back
+    afterwards.
+    """
+    main = sys.modules.get("__main__")
+    saved = {name: main.__dict__[name] for name in ("__file__", "__spec__")
+             if main is not None and name in main.__dict__}
+    try:
+        if main is not None:
+            main.__dict__.pop("__file__", None)
+            if "__spec__" in saved:
+                main.__spec__ = None
+        yield
+    finally:
+        if main is not None:
+            main.__dict__.update(saved)
 
 
 #: Dask's settings that differ in the embedded cluster (its scheduler, nannies and workers), and why.

@@ -11,6 +11,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
+from ..parameters import PaminsaParameters
 from .design import BALANCE, FLOAT_FIELDS
 from .metrics import METRICS
 
@@ -43,22 +44,19 @@ def variables(table: pd.DataFrame) -> list[str]:
     return [c for c in table.columns if c in FLOAT_FIELDS or c == BALANCE]
 
 
-def pareto_front(table: pd.DataFrame, objectives=OBJECTIVES) -> pd.Series:
+def pareto_front(table: pd.DataFrame, objectives=OBJECTIVES, atol: dict[str, float] | None = None) -> pd.Series:
     """True for the ok designs that no other ok design dominates (all ``objectives`` minimised).
 
-    In lexicographic order a design can only be dominated by one before it, and then by one of
-    the front found so far: O(N · front size).
+    Values within the tolerance of :mod:`~paminsa_pin.study.pareto` (per metric, ``atol``
+    overriding; plus 1e-9 relative) are equal: balanced designs whose static torques are round-off
+    (1e-14 N·m) are not ranked by it.
     """
+    from .pareto import nondominated, tolerances
+
     ok = table.index[table["status"] == "ok"]
     values = table.loc[ok, list(objectives)].to_numpy(dtype=float)
-    order = np.lexsort(values.T[::-1])
-    front: list[int] = []
-    for i in order:
-        f = values[front]
-        if not ((f <= values[i]).all(axis=1) & (f < values[i]).any(axis=1)).any():
-            front.append(i)
     out = pd.Series(False, index=table.index)
-    out[ok[front]] = True
+    out[ok[nondominated(values, tolerances(objectives, atol))]] = True
     return out
 
 
@@ -136,9 +134,14 @@ def _markdown_table(frame: pd.DataFrame) -> list[str]:
     return lines
 
 
-def write_summary(table: pd.DataFrame, path: str | Path, title: str = "Design study") -> list[Path]:
-    """Write ``path`` (Markdown) and its figures beside it (``<stem>_pareto.png``,
-    ``<stem>_scatter_matrix.png``); returns the files written."""
+def write_summary(table: pd.DataFrame, path: str | Path, title: str = "Design study",
+                  base: PaminsaParameters | None = None) -> list[Path]:
+    """Write ``path`` (Markdown), its figures beside it (``<stem>_pareto.png``,
+    ``<stem>_scatter_matrix.png``), the interactive page ``<stem>.html`` of the Pareto front
+    (:mod:`~paminsa_pin.study.page`) and the front's parameter files ``designs/<design_id>.toml``
+    (``base``: the study's base, default the paper's); returns the files written."""
+    from .page import write_page
+
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     figures = {"pareto": pareto_figure(table), "scatter_matrix": scatter_matrix_figure(table)}
@@ -152,6 +155,8 @@ def write_summary(table: pd.DataFrame, path: str | Path, title: str = "Design st
              f"{len(table)} designs: " + ", ".join(f"{counts.get(s, 0)} {s}" for s in ("ok", "invalid", "failed"))
              + (f"; pose sample: {pose['n']} poses of the regular test region, seed {pose['seed']}." if pose else "."),
              "", "## Pareto front", "", f"![Pareto front]({files[0].name})", "",
+             f"To explore it point by point: [{path.stem}.html]({path.stem}.html) (the front's parameter "
+             "files are in designs/).", "",
              ("Best designs (Pareto front of max static torque, peak dynamic torque and moving mass, "
               "lowest peak dynamic torque first):"), "", *_markdown_table(best_designs(table)), "",
              "## Scatter matrix", "", f"![scatter matrix]({files[1].name})", ""]
@@ -159,4 +164,6 @@ def write_summary(table: pd.DataFrame, path: str | Path, title: str = "Design st
     if len(bad):
         lines += ["## Designs not evaluated", "", *_markdown_table(bad[["design_id", "status", "error"]].head(20)), ""]
     path.write_text("\n".join(lines))
-    return [path, *files]
+    pages = write_page(path.with_suffix(".html"), table, OBJECTIVES, pareto_front(table).to_numpy(),
+                       base=base or PaminsaParameters.paper(), title=title)
+    return [path, *files, *pages]
