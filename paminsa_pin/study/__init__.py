@@ -7,7 +7,7 @@
 
 One concern per module: ``design`` (what a design is, its id), ``space`` (sampling, grids),
 ``metrics`` (:func:`evaluate`), ``boundary`` (the singularity-free radius), ``runner``
-(:func:`run`: schedulers, chunks, resume), ``store`` (the Parquet table), ``optimize``
+(:func:`run`: schedulers, chunks, resume), ``store`` (the Parquet table), ``optimizer``
 (:func:`optimize`: NSGA-II/III on the runner), ``pareto`` (dominance with tolerances,
 hypervolume), ``summary`` (Markdown and figures), ``page`` (the interactive HTML page),
 ``config`` (STUDY.toml), ``cli`` (``paminsa study``, ``paminsa optimize``).
@@ -19,8 +19,8 @@ pandas, scipy.stats and Dask).
 import importlib
 
 _EXPORTS = {"METRICS": "metrics", "PoseSample": "metrics", "evaluate": "metrics", "run": "runner",
-            "Designs": "space", "DesignSpace": "space", "optimize": "optimize",
-            "OptimizationResult": "optimize"}
+            "Designs": "space", "DesignSpace": "space", "optimize": "optimizer",
+            "OptimizationResult": "optimizer"}
 __all__ = ["METRICS", "DesignSpace", "Designs", "OptimizationResult", "PoseSample", "evaluate", "optimize", "run"]
 
 

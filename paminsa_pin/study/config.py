@@ -58,7 +58,7 @@ class Study:
     optimizer: dict = field(default_factory=lambda: dict(_OPTIMIZER))
 
     def optimize_arguments(self) -> dict:
-        """The keyword arguments of :func:`~paminsa_pin.study.optimize.optimize` but the scheduler's."""
+        """The keyword arguments of :func:`~paminsa_pin.study.optimizer.optimize` but the scheduler's."""
         return {"objectives": list(self.objectives), "maximize": list(self.maximize),
                 "constraints": dict(self.constraints), "poses": self.poses, **self.optimizer}
 
@@ -100,7 +100,7 @@ def load_study(path: str | Path) -> Study:
 
 def _optimization(path: Path, data: dict) -> tuple:
     """The [objectives], [constraints] and [optimizer] tables, checked as optimize() checks them."""
-    from .optimize import parse_constraints, parse_objectives
+    from .optimizer import parse_constraints, parse_objectives
 
     objectives = dict(data.get("objectives", {}))
     minimize, maximize = objectives.pop("minimize", []), objectives.pop("maximize", [])

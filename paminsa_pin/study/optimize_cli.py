@@ -34,7 +34,7 @@ def cmd_optimize(args) -> None:
     """Run the optimisation of ``args.study`` and write its table, page and front designs."""
     from ..exceptions import ParameterError
     from .config import load_study
-    from .optimize import optimize
+    from .optimizer import optimize
     from .page import write_page
 
     study = load_study(args.study)

@@ -133,7 +133,7 @@ def evaluate_missing(todo: list[dict], base: PaminsaParameters, poses: PoseSampl
                      max_in_flight: int | None = None, checkpoint_s: float = 10.0) -> None:
     """Evaluate the designs ``todo`` (distinct, none in ``results``) into ``results`` (design_id → row).
 
-    The submission of :func:`run`, shared with :func:`~paminsa_pin.study.optimize.optimize`:
+    The submission of :func:`run`, shared with :func:`~paminsa_pin.study.optimizer.optimize`:
     ``client`` ``None`` is the in-process loop, a ``dask.distributed.Client`` the chunked
     submission with its bounded window and retries. With ``store``, rows are appended as part
     files (every ``checkpoint_s`` seconds, and at the end even if interrupted), ``fill`` giving
@@ -223,8 +223,8 @@ class MainModuleRerun(RuntimeError):
 
 
 #: the one line said where a spawned process re-runs a script that starts the embedded cluster
-GUARD_HINT = ("the embedded Dask cluster was started again inside one of its own worker processes, "
-              "which re-ran the main script: put the script's work under `if __name__ == \"__main__\":`")
+GUARD_HINT = ("the embedded Dask cluster was asked for by a spawned process re-running the main script: "
+              "put the script's work under `if __name__ == \"__main__\":`")
 
 
 def check_not_rerun_main() -> None:
@@ -237,8 +237,9 @@ def check_not_rerun_main() -> None:
     """
     import multiprocessing
 
-    main = sys.modules.get("__main__")
-    if multiprocessing.parent_process() is not None and getattr(main, "__name__", "") == "__mp_main__":
+    # a spawned child runs its parent's main module (as "__mp_main__") while it is still inheriting
+    # its parent's state, when it cannot start processes (multiprocessing's own check reads this flag)
+    if getattr(multiprocessing.current_process(), "_inheriting", False):
         raise MainModuleRerun(GUARD_HINT)
 
 
