@@ -480,6 +480,39 @@ def bench_study(c: Context) -> list[dict]:
     ]
 
 
+def bench_optimize(c: Context) -> list[dict]:
+    """study.optimize: the optimiser's own time per generation against the generation's evaluation,
+    and 2 workers against 1 (embedded clusters, both warm, the same optimisation: NSGA-II over k,
+    l_B4 and the counterweight option, every generation a barrier)."""
+    from paminsa_pin import study
+    from paminsa_pin.study.runner import client_for
+
+    space = study.DesignSpace(ranges={"k": (2.5, 4.0), "l_B4": (0.55, 0.70)},
+                              choices={"balance": ["none", "joint7", "B3:0.05"]})
+    population, generations = (12, 2) if c.quick else (24, 4)
+    args = {"constraints": {"max_static_torque": ("<=", 1e-6)}, "population": population,
+            "generations": generations, "progress": False}
+    objectives = ["peak_dynamic_torque", "moving_mass"]
+    serial = study.optimize(space, objectives, scheduler="serial", seed=1, **args)
+    hist = serial.history
+    overhead = [o / e for o, e in zip(hist["optimizer_s"], hist["evaluation_s"]) if e > 0]
+    times = {}
+    for workers in (1, 2):
+        with client_for(None, workers) as client:
+            client.run(study.evaluate, {"k": 2.8})  # every worker warm (imports, compiled kernel)
+            t0 = time.perf_counter()
+            result = study.optimize(space, objectives, scheduler=client, seed=2, **args)
+            times[workers] = time.perf_counter() - t0
+    n = len(result.table)
+    return [
+        item("optimisation: optimiser overhead per generation / its evaluation", statistics.median(hist["optimizer_s"]),
+             "s", statistics.median(overhead), "evaluation time of the generation (serial)", "<= 0.05",
+             population=population, generations=generations),
+        item("optimisation, embedded LocalCluster: 2 workers / 1", n / times[2], "designs/s", times[1] / times[2],
+             "1 worker", ">= 1.7", designs=n, population=population, generations=generations),
+    ]
+
+
 def bench_memory(c: Context) -> list[dict]:
     exe = shutil.which("paminsa")
     cmd = [exe] if exe else [sys.executable, "-m", "paminsa_pin.cli"]
@@ -518,6 +551,7 @@ ITEMS = [
     ("context", bench_context),
     ("naive", bench_naive),
     ("study", bench_study),
+    ("optimize", bench_optimize),
     ("memory", bench_memory),
 ]
 

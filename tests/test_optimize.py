@@ -38,6 +38,7 @@ SPACE = study.DesignSpace(ranges={"k": (2.2, 4.0), "l_B4": (0.55, 0.70)},
                           choices={"balance": ["none", "joint7", "B3:0.05"]})
 OBJECTIVES = ["peak_dynamic_torque", "moving_mass"]
 CONSTRAINTS = {"max_static_torque": ("<=", 1e-6)}  # statically balanced
+OBJECTIVES3 = ("max_static_torque", "peak_dynamic_torque", "moving_mass")  # the study summary's
 ARGS = {"population": 6, "generations": 3, "seed": 3, "poses": POSES, "progress": False}
 
 
@@ -284,22 +285,23 @@ def test_round_off_is_not_a_difference():
 
 
 def test_k_and_balancing_front_ignores_round_off():
-    """The study of examples/studies/k_and_balancing.toml: its balanced designs' static torques
-    are round-off (1e-14 N·m), which used to rank them. Here a part of it: k = 2.75 and 3.0."""
-    table = study.run([{"k": k, "balance": b} for k in (2.75, 3.0) for b in ("none", "joint7", "B3:0.05")],
-                      scheduler="serial", poses=POSES, progress=False)
-    balanced = table[table["balance"] != "none"]
-    static = balanced["max_static_torque"].astype(float)
-    assert (static < 1e-9).all() and static.nunique() > 1  # round-off, and not all alike
-    # the third objective decides: with round-off as a difference, a balanced design of lower static
-    # torque but higher mass and torque would be kept on the front; with the tolerance it is only
-    # kept if it wins on peak torque or mass
-    front = pareto_front(table)
+    """The balanced designs of examples/studies/k_and_balancing.toml (here k = 2.5 … 3.5 of its
+    grid, on a small pose sample): their static torques are round-off (1e-14 N·m), which used to
+    keep on the summary's front designs worse in peak torque and mass than another balanced one."""
+    from paminsa_pin.study.config import load_study
+
+    spec = load_study(ROOT / "examples" / "studies" / "k_and_balancing.toml")
+    designs = [d for d in spec.designs if d["balance"] != "none" and 2.4 < d["k"] < 3.6]
+    table = study.run(designs, scheduler="serial", poses=POSES, progress=False)
+    static = table["max_static_torque"].astype(float)
+    assert (static < 1e-12).all() and static.nunique() > 1  # round-off, and not all alike
+    front = pareto_front(table).to_numpy()
     values = table[["peak_dynamic_torque", "moving_mass"]].astype(float).to_numpy()
-    for i in balanced.index:
-        better = [j for j in balanced.index if j != i and (values[j] <= values[i]).all() and
-                  (values[j] < values[i] - 1e-9).any()]
+    for i in range(len(table)):  # the static torques all equal (0): the two others decide
+        better = [j for j in range(len(table)) if (values[j] <= values[i]).all() and (values[j] < values[i]).any()]
         assert front[i] == (not better), (i, better)
+    plain = pareto.nondominated(table[list(OBJECTIVES3)].astype(float).to_numpy(), np.zeros(3), rtol=0.0)
+    assert (plain & ~front).any()  # round-off as a difference kept dominated designs on the front
 
 
 # ---------------------------------------------------------------------------- the job-queue path
@@ -309,9 +311,9 @@ def test_optimisation_on_dask_jobqueue_local_jobs(serial):
     from dask.distributed import Client
     from dask_jobqueue.local import LocalCluster as JobQueueCluster
 
-    with JobQueueCluster(cores=1, processes=1, memory="2GB", host="127.0.0.1",
-                         scheduler_options={"dashboard_address": None}, worker_extra_args=["--host", "127.0.0.1"],
-                         python=sys.executable, env_extra=None) as cluster:
+    with JobQueueCluster(cores=1, processes=1, memory="2GB",
+                         scheduler_options={"host": "127.0.0.1", "dashboard_address": None},
+                         worker_extra_args=["--host", "127.0.0.1"], python=sys.executable) as cluster:
         assert "distributed.cli.dask_worker" in cluster.job_script()
         cluster.scale(jobs=2)
         with Client(cluster) as client:
