@@ -96,8 +96,8 @@ def page_html(table: pd.DataFrame, objectives: Sequence[str], front_mask, *, fea
     shown = [*variables(table), *[m for m in METRICS if m != "evaluation_s"]]
     divs: list[str] = []
 
-    def add(fig, div_id: str) -> None:
-        fig.update_layout(template="plotly_white", margin={"l": 70, "r": 30, "t": 60, "b": 60})
+    def add(fig, div_id: str, top: int = 60) -> None:
+        fig.update_layout(template="plotly_white", margin={"l": 70, "r": 30, "t": top, "b": 60})
         divs.append(pio.to_html(fig, include_plotlyjs=False, full_html=False, div_id=div_id,
                                 config={"displaylogo": False}))
 
@@ -142,8 +142,8 @@ def page_html(table: pd.DataFrame, objectives: Sequence[str], front_mask, *, fea
                 dims.append({"label": label(c), "values": _numeric(front, c)})
         fig = go.Figure(go.Parcoords(dimensions=dims, line={"color": _numeric(front, metrics[0]),
                                                             "colorscale": "Viridis", "showscale": True}))
-        fig.update_layout(title="The front's designs: variables and objectives", height=480)
-        add(fig, "parallel")
+        fig.update_layout(title="The front's designs: variables and objectives", height=500)
+        add(fig, "parallel", top=110)
 
     if hypervolume is not None and len(hypervolume):
         fig = go.Figure(go.Scatter(x=list(range(len(hypervolume))), y=[float(h) for h in hypervolume],
@@ -154,7 +154,7 @@ def page_html(table: pd.DataFrame, objectives: Sequence[str], front_mask, *, fea
 
     head = ["design_id", *variables(table), *metrics]
     cells = []
-    for _, row in front.iterrows():
+    for _, row in front.sort_values(metrics[0]).iterrows():
         tds = []
         for c in head:
             v = row[c]
