@@ -78,8 +78,8 @@ def main(argv=None) -> None:
     figure(result).savefig(path, dpi=110)
     print(result.message)
     for _, row in result.front.iterrows():
-        print(f"  k = {row['k']:.3f}, l_B4 = {row['l_B4']:.4f} m, {row['balance']:>8}: peak {row['peak_dynamic_torque']:.3f} N·m, "
-              f"moving mass {row['moving_mass']:.2f} kg  ({row['design_id']})")
+        print(f"  k = {row['k']:.3f}, l_B4 = {row['l_B4']:.4f} m, {row['balance']:>8}: "
+              f"peak {row['peak_dynamic_torque']:.3f} N·m, moving mass {row['moving_mass']:.2f} kg  ({row['design_id']})")
     print(f"written {path}, {out / 'front.html'}, {out / 'designs'}/")
 
 

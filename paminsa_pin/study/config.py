@@ -92,7 +92,8 @@ def load_study(path: str | Path) -> Study:
         raise ParameterError(f"{path}: unknown key(s) {sorted(pose_keys)} in [poses]; known: n, seed")
     try:
         poses = PoseSample(n_poses, pose_seed)
-        designs = None if n is None else space.grid(n) if method == "grid" else space.sample(n, method=method, seed=seed)
+        designs = (None if n is None else space.grid(n) if method == "grid"
+                   else space.sample(n, method=method, seed=seed))
     except ValueError as exc:
         raise ParameterError(f"{path}: {exc}") from exc
     return Study(space, designs, poses, *_optimization(path, data))

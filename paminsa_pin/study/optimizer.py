@@ -439,7 +439,7 @@ def _result(table: pd.DataFrame, objs, cons, history: pd.DataFrame) -> Optimizat
 def _infeasible_message(table: pd.DataFrame, cons) -> str:
     ok = table[table["status"] == "ok"]
     if not len(ok):
-        return f"no feasible design: none of the {len(table)} designs evaluated could be evaluated (all invalid or failed)"
+        return f"no feasible design: none of the {len(table)} designs asked for could be evaluated (invalid or failed)"
     worst = []
     for c in cons:
         v = ok[c.metric].to_numpy(dtype=float)

@@ -166,7 +166,7 @@ def page_html(table: pd.DataFrame, objectives: Sequence[str], front_mask, *, fea
     counts = table["status"].value_counts()
     summary = (f"{len(table)} designs: {counts.get('ok', 0)} ok, {counts.get('invalid', 0)} invalid, "
                f"{counts.get('failed', 0)} failed; {int(feasible.sum())} feasible; {len(front)} on the front.")
-    meta = json.dumps({"front_size": int(len(front)), "objectives": list(objectives)})
+    meta = json.dumps({"front_size": len(front), "objectives": list(objectives)})
     return f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>{html.escape(title)}</title>
 <style>body{{font-family:sans-serif;margin:1.5em;max-width:1200px}}table{{border-collapse:collapse;font-size:90%}}

@@ -258,7 +258,7 @@ def _main_module_not_rerun():
     afterwards.
     """
     main = sys.modules.get("__main__")
-    saved = {name: main.__dict__[name] for name in ("__file__", "__spec__")
+    saved: dict[str, object] = {name: main.__dict__[name] for name in ("__file__", "__spec__")
              if main is not None and name in main.__dict__}
     try:
         if main is not None:
