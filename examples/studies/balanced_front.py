@@ -79,7 +79,7 @@ def main(argv=None) -> None:
     print(result.message)
     for _, row in result.front.iterrows():
         print(f"  k = {row['k']:.3f}, l_B4 = {row['l_B4']:.4f} m, {row['balance']:>8}: "
-              f"peak {row['peak_dynamic_torque']:.3f} N·m, moving mass {row['moving_mass']:.2f} kg  ({row['design_id']})")
+              f"peak {row['peak_dynamic_torque']:.3f} N·m, mass {row['moving_mass']:.2f} kg ({row['design_id']})")
     print(f"written {path}, {out / 'front.html'}, {out / 'designs'}/")
 
 
