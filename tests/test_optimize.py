@@ -17,6 +17,7 @@ import subprocess
 import sys
 import threading
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -192,7 +193,10 @@ def test_hypervolume_beats_sobol_and_reaches_a_dense_grid():
     result = study.optimize(space, objectives, scheduler=None, workers=2, **args)
     n = len(result.table)
     with runner.client_for(None, 2) as client:
-        sobol = study.run(space.sample(n, method="sobol", seed=1), scheduler=client, poses=POSES, progress=False)
+        with warnings.catch_warnings():  # n is not a power of 2: scipy says so
+            warnings.simplefilter("ignore", UserWarning)
+            designs = space.sample(n, method="sobol", seed=1)
+        sobol = study.run(designs, scheduler=client, poses=POSES, progress=False)
         grid = study.run(space.grid(14), scheduler=client, poses=POSES, progress=False)
     assert len(grid) >= 9.5 * n and (grid["status"] == "ok").all()
 
@@ -463,3 +467,26 @@ def test_script_rerun_in_a_child_says_what_to_add(tmp_path):
     assert lines[0] == "main ok"
     assert f"child: {runner.GUARD_HINT}" in lines
     assert 'if __name__ == "__main__":' in runner.GUARD_HINT
+
+
+def test_cli_optimize_errors(tmp_path, capsys):
+    from paminsa_pin.cli import main
+
+    base = 'base = "paper"\n[ranges]\nk = [2.2, 4.0]\n'
+    cases = [
+        ("", "no [objectives] table"),
+        ('[objectives]\nminimize = ["torque"]\n', "unknown objective metric 'torque'"),
+        ('[objectives]\nminimize = ["moving_mass"]\n[constraints]\nmoving_mass = ["<", 3]\n', "constraint moving_mass"),
+        ('[objectives]\nminimize = ["moving_mass"]\n[optimizer]\npopulations = 3\n', "unknown key(s) ['populations']"),
+        ('[constraints]\nmoving_mass = ["<=", 3]\n', "[constraints] need [objectives]"),
+    ]
+    for i, (text, message) in enumerate(cases):
+        path = tmp_path / f"bad{i}.toml"
+        path.write_text(base + text)
+        assert main(["optimize", str(path), "--out", str(tmp_path / f"o{i}"), "--scheduler", "serial"]) == 1
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and message in err and str(path) in err, err
+    assert main(["study", str(tmp_path / "bad0.toml"), "--out", str(tmp_path / "r.parquet")]) == 1
+    assert "no [sampling] table" in capsys.readouterr().err
+    assert main(["optimize", str(tmp_path / "bad0.toml"), "--out", str(tmp_path / "no" / "such")]) == 2
+    assert "does not exist" in capsys.readouterr().err

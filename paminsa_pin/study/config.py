@@ -84,7 +84,7 @@ def load_study(path: str | Path) -> Study:
     seed = sampling.pop("seed", 0)
     if sampling:
         raise ParameterError(f"{path}: unknown key(s) {sorted(sampling)} in [sampling]; known: method, n, seed")
-    if n is None and "objectives" not in data:
+    if n is None and "sampling" in data:
         raise ParameterError(f"{path}: [sampling] needs n (points per range for a grid, designs otherwise)")
     pose_keys = dict(data.get("poses", {}))
     n_poses, pose_seed = pose_keys.pop("n", PoseSample.n), pose_keys.pop("seed", PoseSample.seed)
