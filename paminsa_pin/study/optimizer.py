@@ -1,4 +1,4 @@
-"""Design optimisation: the Pareto front of a design space found by NSGA-II / NSGA-III on Dask.
+"""Design optimisation: the Pareto front of a design space found by NSGA-II / NSGA-III on Dask::
 
     from paminsa_pin import study
     space = study.DesignSpace(ranges={"k": (2.5, 4.0)}, choices={"balance": ["none", "joint7"]})
