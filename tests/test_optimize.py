@@ -9,6 +9,7 @@ Budgets are small (populations of 6, 3 generations, a pose sample of 20): the de
 
 from __future__ import annotations
 
+import html
 import html.parser
 import json
 import os
@@ -490,3 +491,24 @@ def test_cli_optimize_errors(tmp_path, capsys):
     assert "no [sampling] table" in capsys.readouterr().err
     assert main(["optimize", str(tmp_path / "bad0.toml"), "--out", str(tmp_path / "no" / "such")]) == 2
     assert "does not exist" in capsys.readouterr().err
+
+
+def test_study_summary_writes_the_page_and_the_front_designs(serial, tmp_path):
+    """paminsa study's summary: the same page for the three-objective front, and its parameter files."""
+    from paminsa_pin.study.summary import write_summary
+
+    table = serial.table.drop(columns=["generation", "feasible"])
+    files = write_summary(table, tmp_path / "results.md", base=SPACE.base)
+    front = pareto_front(table)
+    page = tmp_path / "results.html"
+    assert page in files and "results.html" in (tmp_path / "results.md").read_text()
+    meta = json.loads(html.unescape(page.read_text().split("data-study='")[1].split("'")[0]))
+    assert meta["front_size"] == front.sum() >= 1
+    written = sorted(p.stem for p in (tmp_path / "designs").glob("*.toml"))
+    assert written == sorted(table.loc[front, "design_id"])
+    from paminsa_pin.parameters import PaminsaParameters
+    from paminsa_pin.robot import Paminsa
+
+    row = table[front].iloc[0]
+    assert Paminsa(PaminsaParameters.from_toml(tmp_path / "designs" / f"{row['design_id']}.toml")).total_mass \
+        == row["moving_mass"]
