@@ -42,6 +42,7 @@ from .cli_types import (
 from .exceptions import PaminsaError, WorkingModeError
 from .parameters import COUNTERWEIGHT_LOCATIONS, PaminsaParameters
 from .study.cli import add_parser as add_study
+from .study.optimize_cli import add_optimize
 
 # Only the parser's pieces are imported above (the standard library, the argument types, the
 # parameters): ``paminsa --help`` and ``--version`` load no numpy, Pinocchio, numba or scipy, and
@@ -480,7 +481,7 @@ def add_mjcf(sub):
 
 #: one function per subcommand, ``add(subparsers)``, in the order of ``paminsa --help``
 SUBCOMMANDS = [add_report, add_ik, add_statics, add_balance, add_dynamics, add_cycle, add_view, add_urdf,
-               add_mjcf, add_study]
+               add_mjcf, add_study, add_optimize]
 
 
 def build_parser() -> argparse.ArgumentParser:
