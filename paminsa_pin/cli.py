@@ -24,8 +24,8 @@ import json
 import re
 import sys
 
-from ._launch import INTERRUPTED as INTERRUPTED  # the exit status of an interrupt, re-exported
-from ._launch import from_interrupt, interrupts_not_lost, report_interrupt
+from ._interrupts import INTERRUPTED as INTERRUPTED  # the exit status of an interrupt, re-exported
+from ._interrupts import from_interrupt, interrupts_not_lost, report_interrupt
 from .cli_types import (
     UsageError,
     finite,
@@ -541,9 +541,3 @@ def _exit_status(exc: BaseException) -> int:
         print(f"paminsa: usage error: {where}", file=sys.stderr)
         return 2
     raise exc
-
-
-if __name__ == "__main__":  # python -m paminsa_pin.cli: the console script's launcher
-    from ._launch import main as launch
-
-    sys.exit(launch())

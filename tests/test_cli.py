@@ -59,7 +59,7 @@ def popen(*args, cwd=None) -> subprocess.Popen:
     """``paminsa ARGS`` in a subprocess (unbuffered byte pipes) that takes SIGINT as a terminal's
     Ctrl-C, even if this process ignores it."""
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
-    return subprocess.Popen([sys.executable, "-m", "paminsa_pin.cli", *args], stdout=subprocess.PIPE,
+    return subprocess.Popen([sys.executable, "-m", "paminsa_pin", *args], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, bufsize=0, env=env, cwd=cwd,
                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
 
@@ -587,7 +587,7 @@ def test_every_subcommand_prints_its_full_usage(capsys):
     parser = cli.build_parser()
     commands = parser._subparsers._group_actions[0].choices  # the subparsers, by name
     assert list(commands) == ["report", "ik", "statics", "balance", "dynamics", "cycle", "view", "urdf", "mjcf",
-                              "study"]
+                              "study", "optimize"]
     for name, sub in commands.items():
         status, out, err = call(capsys, name, "--help")
         assert (status, err) == (0, ""), name

@@ -26,7 +26,7 @@ from paminsa_pin.plots import default_vmax, efforts_figure, map_extrema, torque_
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
     out = tmp_path_factory.mktemp("report")
-    proc = subprocess.run([sys.executable, "-m", "paminsa_pin.cli", "report", "--out", str(out)], check=False,
+    proc = subprocess.run([sys.executable, "-m", "paminsa_pin", "report", "--out", str(out)], check=False,
                           capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr
     return out, json.loads((out / "report.json").read_text())

@@ -1,7 +1,7 @@
-"""The designer's question as an optimisation: peak dynamic torque against moving mass, balanced.
+"""The designer's question as an optimisation: Adept cycle time against moving mass, balanced.
 
 Runs ``balanced_front.toml`` (k, l_B4 and five counterweight options; statically balanced and
-M1–M3 under a 4 N·m peak; NSGA-II, 24 designs × 10 generations, a few minutes on two cores),
+M1–M3 under 4 N·m along the paper-like motion; NSGA-II, 24 designs × 10 generations, a few minutes on two cores),
 writes the interactive page of the front (``--out``, default ``balanced_front/``: ``front.html``,
 ``designs/<id>.toml``, ``table.parquet``, resumed from on a rerun) and draws the front into
 ``examples/figures/optimize_balanced_front.png``.
@@ -30,7 +30,7 @@ def figure(result) -> Figure:
     fig = Figure(figsize=(11, 4.8), layout="constrained")
     ax, hv = fig.subplots(1, 2, width_ratios=(2.2, 1))
     table = result.table[result.table["status"] == "ok"]
-    x, y = "moving_mass", "peak_dynamic_torque"
+    x, y = "moving_mass", "cycle_time"
     for option, rows in table.groupby("balance", sort=False):
         ok = rows[rows["feasible"]]
         bad = rows[~rows["feasible"]]
@@ -40,15 +40,11 @@ def figure(result) -> Figure:
     front = result.front.sort_values(x)
     ax.plot(front[x].astype(float), front[y].astype(float), "o-", color="tab:red", mfc="none", ms=10,
             label=f"Pareto front ({len(front)})")
-    for c in result.constraints:
-        if c.metric == y:
-            ax.axhline(c.limit, color="k", ls="--", lw=0.8, label=f"limit {c.limit:g} N·m")
     ax.set_xlabel(label(x))
     ax.set_ylabel(label(y))
-    ax.set_ylim(top=min(ax.get_ylim()[1], 12))
     ax.grid(alpha=0.3)
     ax.legend(title="counterweight (× infeasible)", fontsize=8)
-    ax.set_title("Statically balanced designs: peak torque of M1–M3 against moving mass")
+    ax.set_title("Statically balanced designs: Adept cycle time against moving mass")
     hv.plot(range(len(result.hypervolume)), result.hypervolume, "o-")
     hv.set_xlabel("generation")
     hv.set_ylabel("hypervolume of the front [1]")
@@ -72,14 +68,15 @@ def main(argv=None) -> None:
     mask = result.table["design_id"].isin(result.front["design_id"]).to_numpy()
     write_page(out / "front.html", result.table, [o.name for o in result.objectives], mask, base=spec.space.base,
                feasible=result.table["feasible"].to_numpy(), hypervolume=result.hypervolume,
-               title="Balanced PAMINSA: peak torque against moving mass", notes=[result.message])
+               title="Balanced PAMINSA: Adept cycle time against moving mass", notes=[result.message])
     path = Path(args.figures) / "optimize_balanced_front.png"
     path.parent.mkdir(parents=True, exist_ok=True)
     figure(result).savefig(path, dpi=110)
     print(result.message)
     for _, row in result.front.iterrows():
         print(f"  k = {row['k']:.3f}, l_B4 = {row['l_B4']:.4f} m, {row['balance']:>8}: "
-              f"peak {row['peak_dynamic_torque']:.3f} N·m, mass {row['moving_mass']:.2f} kg ({row['design_id']})")
+              f"cycle {row['cycle_time']:.4f} s, peak {row['peak_dynamic_torque']:.3f} N·m, "
+              f"mass {row['moving_mass']:.2f} kg ({row['design_id']})")
     print(f"written {path}, {out / 'front.html'}, {out / 'designs'}/")
 
 

@@ -21,9 +21,9 @@ import pandas as pd
 
 from ..parameters import PaminsaParameters
 from . import design as _design
+from .columns import label, variables
 from .design import BALANCE
 from .metrics import METRICS
-from .summary import label, variables
 
 #: the ids of the page's plots (tests read them)
 PLOT_IDS = ("front-2d", "front-3d", "parallel", "hypervolume")

@@ -12,37 +12,14 @@ import pandas as pd
 from matplotlib.figure import Figure
 
 from ..parameters import PaminsaParameters
-from .design import BALANCE, FLOAT_FIELDS
-from .metrics import METRICS
+from .columns import label, variables
+from .design import BALANCE
 
 #: the Pareto objectives, all minimised
 OBJECTIVES = ("max_static_torque", "peak_dynamic_torque", "moving_mass")
 #: the metrics of the scatter matrix (with the numeric design variables before them)
 SCATTER = ("max_static_torque", "peak_dynamic_torque", "rms_dynamic_torque", "peak_dynamic_force",
            "moving_mass", "workspace_coverage", "singularity_free_radius")
-_VARIABLE_UNITS = {"k": "1", "g": "m/s²"}
-
-
-def unit(column: str) -> str:
-    """The SI unit of a column of the table (metrics, design variables), "" for the others."""
-    if column in METRICS:
-        return METRICS[column][0]
-    if column in _VARIABLE_UNITS:
-        return _VARIABLE_UNITS[column]
-    if column in FLOAT_FIELDS:
-        return "m" if column.startswith(("l_", "R_")) else "kg·m²" if column.startswith("I_") else "kg"
-    return ""
-
-
-def label(column: str) -> str:
-    """``column [unit]``."""
-    return f"{column} [{unit(column)}]" if unit(column) else column
-
-
-def variables(table: pd.DataFrame) -> list[str]:
-    """The design-variable columns of a study's table."""
-    return [c for c in table.columns if c in FLOAT_FIELDS or c == BALANCE]
-
 
 def pareto_front(table: pd.DataFrame, objectives=OBJECTIVES, atol: dict[str, float] | None = None) -> pd.Series:
     """True for the ok designs that no other ok design dominates (all ``objectives`` minimised).
