@@ -626,7 +626,7 @@ def bench_optimize(c: Context) -> list[dict]:
 
     space = study.DesignSpace(ranges={"k": (2.5, 4.0), "l_B4": (0.55, 0.70)},
                               choices={"balance": ["none", "joint7", "B3:0.05"]})
-    population, generations = (6, 2) if c.quick else (24, 4)
+    population, generations = (6, 2) if c.quick else (64, 3)  # the default population
     args = {"constraints": {"max_static_torque": ("<=", 1e-6)}, "population": population,
             "generations": generations, "progress": False}
     objectives = ["peak_dynamic_torque", "moving_mass"]
