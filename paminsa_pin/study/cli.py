@@ -18,6 +18,14 @@ def scheduler_name(text: str) -> str:
     return text
 
 
+def where_it_runs(p) -> None:
+    """The options a study and an optimisation share: ``--scheduler``, ``--workers``, ``--no-progress``."""
+    p.add_argument("--scheduler", type=scheduler_name, default=None, help="'serial' (no Dask) or a Dask "
+                   "scheduler address tcp://host:port (default: an embedded local cluster, a worker per core)")
+    p.add_argument("--workers", type=workers_count, default=None, help="worker processes of the embedded cluster")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
 def add_parser(subparsers) -> None:
     """``add_study(subparsers)`` of ``paminsa``'s SUBCOMMANDS: the ``study`` subcommand."""
     p = subparsers.add_parser("study", help="a design study (STUDY.toml) on Dask: Parquet table + summary")
@@ -26,10 +34,7 @@ def add_parser(subparsers) -> None:
     p.add_argument("--out", metavar="FILE", type=output_file, default=Path("results.parquet"),
                    help="Parquet table, resumed if present (default: results.parquet); the summary goes "
                    "beside it (.md, .png)")
-    p.add_argument("--scheduler", type=scheduler_name, default=None, help="'serial' (no Dask) or a Dask "
-                   "scheduler address tcp://host:port (default: an embedded local cluster, a worker per core)")
-    p.add_argument("--workers", type=workers_count, default=None, help="worker processes of the embedded cluster")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    where_it_runs(p)
     p.set_defaults(func=cmd_study)
 
 

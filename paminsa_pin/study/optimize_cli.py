@@ -11,7 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..cli_types import input_file, output_folder
-from .cli import scheduler_name, workers_count
+from .cli import where_it_runs
 
 
 def add_optimize(subparsers) -> None:
@@ -23,10 +23,7 @@ def add_optimize(subparsers) -> None:
     p.add_argument("--out", metavar="DIR", type=output_folder, default=Path("optimization"),
                    help="output folder (created; resumed from if it holds a table): table.parquet, front.html, "
                    "designs/<id>.toml, history.csv (default: optimization)")
-    p.add_argument("--scheduler", type=scheduler_name, default=None, help="'serial' (no Dask) or a Dask "
-                   "scheduler address tcp://host:port (default: an embedded local cluster, a worker per core)")
-    p.add_argument("--workers", type=workers_count, default=None, help="worker processes of the embedded cluster")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    where_it_runs(p)
     p.set_defaults(func=cmd_optimize)
 
 
