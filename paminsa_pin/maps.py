@@ -60,6 +60,26 @@ def _centre(X: np.ndarray, Y: np.ndarray, valid: np.ndarray) -> int:
     return int(np.argmin(np.where(valid, r2.ravel(), np.inf)))
 
 
+def _grid(robot: Paminsa, theta: float, z: float, x_range: tuple[float, float], y_range: tuple[float, float],
+          resolution: int | tuple[int, int]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The map's grid (x (nx,), y (ny,) in m), its poses (nx·ny, 4) at (θ, z), and the flat mask
+    of the poses that are assemblable, regular and connected to the centre (the nominal
+    working mode only: beyond the type-II singularity curve around the centre the sign of
+    det ∂(θ1,θ2,θ3)/∂(x,y,θ) flips, geometry.working_mode_mask)."""
+    nx, ny = (resolution, resolution) if isinstance(resolution, (int, np.integer)) else resolution
+    if nx < 2 or ny < 2 or not (x_range[1] > x_range[0] and y_range[1] > y_range[0]):
+        raise ValueError(f"need ≥ 2 points and increasing ranges, got {resolution}, {x_range}, {y_range}")
+    if not np.all(np.isfinite([theta, z, *x_range, *y_range])):
+        raise ValueError("theta, z and the ranges must be finite")
+    x = np.linspace(*x_range, int(nx))
+    y = np.linspace(*y_range, int(ny))
+    X, Y = np.meshgrid(x, y)
+    poses = np.column_stack([X.ravel(), Y.ravel(), np.full(X.size, theta), np.full(X.size, z)])
+    with np.errstate(divide="ignore", invalid="ignore"):  # inf/NaN where a P5 is on its axis
+        Ja = actuation_jacobian(robot.params, poses)
+    return x, y, poses, _connected_to_centre(regular_mask(robot.params, poses, robot.max_condition, Ja), X, Y)
+
+
 def static_torque_map(
     theta: float = np.pi / 3,
     z: float = -0.3,
@@ -90,20 +110,8 @@ def static_torque_map(
         Show a tqdm progress bar.
     """
     robot = robot or Paminsa(params)
-    nx, ny = (resolution, resolution) if isinstance(resolution, (int, np.integer)) else resolution
-    if nx < 2 or ny < 2 or not (x_range[1] > x_range[0] and y_range[1] > y_range[0]):
-        raise ValueError(f"need ≥ 2 points and increasing ranges, got {resolution}, {x_range}, {y_range}")
-    if not np.all(np.isfinite([theta, z, *x_range, *y_range])):
-        raise ValueError("theta, z and the ranges must be finite")
-    x = np.linspace(*x_range, int(nx))
-    y = np.linspace(*y_range, int(ny))
-    X, Y = np.meshgrid(x, y)
-    poses = np.column_stack([X.ravel(), Y.ravel(), np.full(X.size, theta), np.full(X.size, z)])
-    with np.errstate(divide="ignore", invalid="ignore"):  # inf/NaN where a P5 is on its axis
-        Ja = actuation_jacobian(robot.params, poses)
-    # the nominal working mode only: beyond the type-II singularity curve around the centre the
-    # sign of det ∂(θ1,θ2,θ3)/∂(x,y,θ) flips (geometry.working_mode_mask)
-    valid = _connected_to_centre(regular_mask(robot.params, poses, robot.max_condition, Ja), X, Y)
+    x, y, poses, valid = _grid(robot, theta, z, x_range, y_range, resolution)
+    nx, ny = x.size, y.size
     tau = np.zeros((poses.shape[0], 4))
     idx = np.flatnonzero(valid)
     chunks = [idx[i : i + chunk] for i in range(0, idx.size, chunk)]
@@ -181,18 +189,8 @@ def dexterity_map(
     """
     robot = robot or Paminsa(params)
     L = resolve_length(robot.params, length)
-    nx, ny = (resolution, resolution) if isinstance(resolution, (int, np.integer)) else resolution
-    if nx < 2 or ny < 2 or not (x_range[1] > x_range[0] and y_range[1] > y_range[0]):
-        raise ValueError(f"need ≥ 2 points and increasing ranges, got {resolution}, {x_range}, {y_range}")
-    if not np.all(np.isfinite([theta, z, *x_range, *y_range])):
-        raise ValueError("theta, z and the ranges must be finite")
-    x = np.linspace(*x_range, int(nx))
-    y = np.linspace(*y_range, int(ny))
-    X, Y = np.meshgrid(x, y)
-    poses = np.column_stack([X.ravel(), Y.ravel(), np.full(X.size, theta), np.full(X.size, z)])
-    with np.errstate(divide="ignore", invalid="ignore"):
-        Ja = actuation_jacobian(robot.params, poses)
-    valid = _connected_to_centre(regular_mask(robot.params, poses, robot.max_condition, Ja), X, Y)
+    x, y, poses, valid = _grid(robot, theta, z, x_range, y_range, resolution)
+    nx, ny = x.size, y.size
     kappa = np.zeros(poses.shape[0])
     if valid.any():
         kappa[valid] = inverse_condition(robot, poses[valid], length=L)
