@@ -652,8 +652,7 @@ def bench_optimize(c: Context) -> list[dict]:
 
 
 def bench_memory(c: Context) -> list[dict]:
-    exe = shutil.which("paminsa")
-    cmd = [exe] if exe else [sys.executable, "-m", "paminsa_pin"]
+    cmd = _paminsa_command()
     with tempfile.TemporaryDirectory() as tmp:
         args = [*cmd, "report", "--out", str(Path(tmp) / "report")]
         t0 = time.perf_counter()
