@@ -619,35 +619,47 @@ def bench_startup(c: Context) -> list[dict]:
 
 def bench_optimize(c: Context) -> list[dict]:
     """study.optimize: the optimiser's own time per generation against the generation's evaluation,
-    and 2 workers against 1 (embedded clusters, both warm, the same optimisation: NSGA-II over k,
-    l_B4 and the counterweight option, every generation a barrier)."""
+    and 2 workers against 1 (the same optimisation, NSGA-II over k, l_B4 and the counterweight
+    option, every generation a barrier, on two embedded clusters started side by side).
+
+    Both clusters warm, through the path an optimisation takes (a study's tasks, then every
+    topology's template on every worker); each repetition runs a fresh optimisation (its own seed:
+    no design seen before) on 1 worker, then the same on 2, and the median of the per-repetition
+    ratios is kept: the shared machine's parallel capacity varies from minute to minute.
+    """
     from paminsa_pin import study
     from paminsa_pin.study.runner import client_for
 
     space = study.DesignSpace(ranges={"k": (2.5, 4.0), "l_B4": (0.55, 0.70)},
                               choices={"balance": ["none", "joint7", "B3:0.05"]})
-    population, generations = (6, 2) if c.quick else (64, 3)  # the default population
+    population, generations, reps = (6, 2, 1) if c.quick else (64, 3, 3)  # the default population
     args = {"constraints": {"max_static_torque": ("<=", 1e-6)}, "population": population,
             "generations": generations, "progress": False}
     objectives = ["peak_dynamic_torque", "moving_mass"]
     serial = study.optimize(space, objectives, scheduler="serial", seed=1, **args)
     hist = serial.history
     overhead = [o / e for o, e in zip(hist["optimizer_s"], hist["evaluation_s"]) if e > 0]
-    times = {}
-    for workers in (1, 2):
-        with client_for(None, workers) as client:
+    times: dict[int, list[float]] = {1: [], 2: []}
+    with client_for(None, 1) as one, client_for(None, 2) as two:
+        clients = {1: one, 2: two}
+        for client in clients.values():
+            study.run(space.sample(4, seed=100), scheduler=client, progress=False)
             for balance in ("none", "joint7", "B3:0.05"):  # every worker warm: imports, kernels, templates
                 client.run(study.evaluate, {"k": 2.8, "balance": balance})
-            t0 = time.perf_counter()
-            result = study.optimize(space, objectives, scheduler=client, seed=2, **args)
-            times[workers] = time.perf_counter() - t0
+        for rep in range(reps):
+            for workers, client in clients.items():
+                t0 = time.perf_counter()
+                result = study.optimize(space, objectives, scheduler=client, seed=2 + rep, **args)
+                times[workers].append(time.perf_counter() - t0)
+    ratios = [a / b for a, b in zip(times[1], times[2])]
     n = len(result.table)
     return [
         item("optimisation: optimiser overhead per generation / its evaluation", statistics.median(hist["optimizer_s"]),
              "s", statistics.median(overhead), "evaluation time of the generation (serial)", "<= 0.05",
              population=population, generations=generations),
-        item("optimisation, embedded LocalCluster: 2 workers / 1", n / times[2], "designs/s", times[1] / times[2],
-             "1 worker", ">= 1.7", designs=n, population=population, generations=generations),
+        item("optimisation, embedded LocalCluster: 2 workers / 1", n / statistics.median(times[2]), "designs/s",
+             statistics.median(ratios), "1 worker", ">= 1.7", designs=n, population=population,
+             generations=generations, repeats=reps, ratios=ratios),
     ]
 
 

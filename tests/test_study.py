@@ -333,6 +333,26 @@ def test_embedded_cluster_settings(client):
     assert "MALLOC_TRIM_THRESHOLD_" in dask.config.get("distributed.nanny.pre-spawn-environ")
 
 
+def _imported(prefixes: tuple[str, ...]) -> list[str]:
+    return sorted(name for name in sys.modules if name.split(".")[0] in prefixes)
+
+
+# pickled by value (cloudpickle does so for __main__'s functions): by reference, the worker would
+# import this test module, and pandas with it
+_imported.__module__ = "__main__"
+
+
+def test_a_worker_imports_the_evaluation_only(client, designs, serial):
+    """A study task unpickles into paminsa_pin.study.metrics: the runner's pandas (0.6 s of a
+    worker's first task), the store and the optimiser stay out of the workers."""
+    same(study.run(designs, scheduler=client, poses=POSES, progress=False), serial)
+    for modules in client.run(_imported, ("pandas", "pyarrow", "pymoo")).values():
+        assert modules == []
+    for modules in client.run(_imported, ("paminsa_pin",)).values():
+        assert "paminsa_pin.study.metrics" in modules
+        assert not {"paminsa_pin.study.runner", "paminsa_pin.study.store"} & set(modules)
+
+
 class PeakProcessing(SchedulerPlugin):
     """Scheduler plugin: the largest number of study tasks processing at once."""
 

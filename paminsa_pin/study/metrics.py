@@ -180,6 +180,14 @@ def evaluate(design: dict, base: PaminsaParameters | None = None, *, poses: Pose
     return row
 
 
+def evaluate_chunk(designs: list[dict], base: PaminsaParameters, poses: PoseSample) -> list[dict]:
+    """Evaluate a chunk of designs (one Dask task of :func:`~paminsa_pin.study.run` and
+    :func:`~paminsa_pin.study.optimize`): their rows, in order. Written here, beside
+    :func:`evaluate`, so that a worker unpickling the task imports this module only (not the
+    runner's pandas, 0.6 s of a worker's first task)."""
+    return [evaluate(d, base, poses=poses) for d in designs]
+
+
 def _inverse_condition(J_a: np.ndarray, params: PaminsaParameters) -> np.ndarray:
     """κ⁻¹ of :func:`paminsa_pin.dexterity.inverse_condition` from the poses' actuation Jacobians
     J_a (N, 4, 4), already checked (the covered poses): σ_min/σ_max of J_L, length R_pl."""

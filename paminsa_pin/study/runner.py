@@ -24,14 +24,9 @@ from tqdm.auto import tqdm
 
 from ..parameters import PaminsaParameters
 from . import design as _design
-from .metrics import DEFAULT_POSES, METRICS, PoseSample, evaluate
+from .metrics import DEFAULT_POSES, METRICS, PoseSample, evaluate_chunk
 from .space import Designs
 from .store import ResultStore, to_frame
-
-
-def evaluate_chunk(designs: list[dict], base: PaminsaParameters, poses: PoseSample) -> list[dict]:
-    """Evaluate a chunk of designs (one task): their rows, in order."""
-    return [evaluate(d, base, poses=poses) for d in designs]
 
 
 def run(designs, *, base: PaminsaParameters | None = None, scheduler=None, workers: int | None = None,
