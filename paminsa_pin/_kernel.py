@@ -17,39 +17,18 @@ Nothing here raises for a bad pose: every sample's status bits (:data:`NONFINITE
 outputs (X1, ρ = |P8P5|) or run the exact numpy check on the flagged poses. IEEE arithmetic
 (``error_model="numpy"``): a division by zero gives inf or NaN, never an exception.
 
-The compiled code is cached on disk (``cache=True``): next to this file when its directory is
-writable, else in numba's per-user cache directory; when neither is (a read-only installation
-and home), in a temporary directory, unless ``NUMBA_CACHE_DIR`` names one.
+The functions are compiled by :func:`paminsa_pin._jit.jit` (numba, its machine code cached on
+disk), or run as plain Python in a process that asked for it (:func:`paminsa_pin._jit.interpret`:
+a one-pose command, numba never imported).
 """
 from __future__ import annotations
 
 import math
-import os
-import tempfile
-from pathlib import Path
 
-import numba
 import numpy as np
 
-
-def _writable(path: Path) -> bool:
-    while not path.exists():
-        path = path.parent
-    return os.access(path, os.W_OK)
-
-
-def _ensure_cache_dir() -> None:
-    """Give numba a writable cache directory if neither the package's nor the user's is
-    (numba reads ``numba.config.CACHE_DIR`` when it first compiles or loads a function)."""
-    if getattr(numba.config, "CACHE_DIR", ""):  # NUMBA_CACHE_DIR
-        return
-    user_cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
-    if not (_writable(Path(__file__).parent / "__pycache__") or _writable(user_cache)):
-        setattr(numba.config, "CACHE_DIR", str(Path(tempfile.gettempdir()) / "paminsa_pin-numba-cache"))  # noqa: B010
-
-
-_ensure_cache_dir()
-_jit = numba.njit(cache=True, error_model="numpy", nogil=True)
+from ._jit import interpreted
+from ._jit import jit as _jit
 
 # ----------------------------------------------------------------- layouts
 #: fields of the per-leg output ``legs`` (N, 3, NF): angles rad, lengths m, rates per s and s²
@@ -83,6 +62,18 @@ def parameter_vector(R_pl, R_b, l_B5, l_B8, l_B4, k, l_B2, rho_lo, rho_hi, min_x
 
 
 # ----------------------------------------------------------------- scalar helpers
+# Squares are products (x * x, as numba compiles ``x**2``; numpy's scalar power calls pow, which
+# can differ in the last bit), and the hypotenuse is libm's hypot (what numba calls; CPython's
+# math.hypot is its own, more accurate, algorithm): the interpreted kernels give the compiled
+# numbers bit for bit.
+_hypot = np.hypot if interpreted() else math.hypot
+
+
+@_jit
+def _sq(x):
+    return x * x
+
+
 @_jit
 def _wrap(a):
     """np.pi − np.mod(np.pi − a, 2π): the angle in (−π, π] (geometry.wrap, numpy's mod)."""
@@ -94,9 +85,9 @@ def _point9(l8, l4, X1, X4, z5):
     """Point 9 (r9, h9) and ρ = |P8P5| in the leg plane: the lower intersection of the circles
     of radius l_B8 about P8 and l_B4 about P5 (docs/pantograph.md), robust near the flat pantograph."""
     dr, dh = X1 - X4, z5
-    rho = math.hypot(dr, dh)
-    a = (l8**2 - l4**2 + rho**2) / (2 * rho)
-    t = math.sqrt(max(l8**2 - a**2, 0.0))
+    rho = _hypot(dr, dh)
+    a = (l8 * l8 - l4 * l4 + rho * rho) / (2 * rho)
+    t = math.sqrt(max(l8 * l8 - a * a, 0.0))
     return X4 + (a * dr + t * dh) / rho, (a * dh - t * dr) / rho, rho
 
 
@@ -131,7 +122,7 @@ def _sample(par, p, pd, pdd, legs, grad, acc, rates):
     for leg in range(3):
         p5x, p5y, z5, c, s = _p5(par, p[0], p[1], p[2], p[3], leg)
         dx, dy = p5x - par[_E + 2 * leg], p5y - par[_E + 2 * leg + 1]
-        x1 = math.hypot(dx, dy)
+        x1 = _hypot(dx, dy)
         beta = math.atan2(dy, dx)
         x4 = -x1 / (k - 1)
         r9, h9, rho = _point9(l8, l4, x1, x4, z5)
@@ -144,7 +135,7 @@ def _sample(par, p, pd, pdd, legs, grad, acc, rates):
             status |= ON_AXIS
         if not (rho > par[_LO] and rho < par[_HI]):
             status |= UNASSEMBLED
-        r2 = dx**2 + dy**2
+        r2 = dx * dx + dy * dy
         for j in range(4):  # β = atan2 d
             D0, D1 = _dd(j, R, c, s)
             grad[4 * leg, j] = (dx * D1 - dy * D0) / r2
@@ -152,14 +143,14 @@ def _sample(par, p, pd, pdd, legs, grad, acc, rates):
             continue
         # rates of d = P5_xy − e_k and of its polar coordinates (X1, β)
         ddx, ddy = pd[0] - R * s * thd, pd[1] + R * c * thd
-        dddx = pdd[0] - R * s * thdd - R * c * thd**2
-        dddy = pdd[1] + R * c * thdd - R * s * thd**2
+        dddx = pdd[0] - R * s * thdd - R * c * (thd * thd)
+        dddy = pdd[1] + R * c * thdd - R * s * (thd * thd)
         r = math.sqrt(r2)
         dot = dx * ddx + dy * ddy
         cross = dx * ddy - dy * ddx
-        x1_ddot = (ddx**2 + ddy**2 + dx * dddx + dy * dddy) / r - dot**2 / r**3.0
+        x1_ddot = (ddx * ddx + ddy * ddy + dx * dddx + dy * dddy) / r - dot * dot / r**3.0
         g[BETA_DOT] = cross / r2
-        g[BETA_DDOT] = (dx * dddy - dy * dddx) / r2 - 2 * dot * cross / r2**2
+        g[BETA_DDOT] = (dx * dddy - dy * dddx) / r2 - 2 * dot * cross / (r2 * r2)
         g[X1_DDOT] = x1_ddot
         # the pantograph's arms: G⁻¹ = [[l4 cψ, l4 sψ], [−l8 cφ, −l8 sφ]] / (l8 l4 sin(ψ − φ))
         cphi, sphi = (r9 - x4) / l8, h9 / l8  # the arms 8 → 9 (length l_B8) and 9 → 5 (l_B4)
@@ -177,8 +168,8 @@ def _sample(par, p, pd, pdd, legs, grad, acc, rates):
             grad[4 * leg + 3, j] = gpsi
             phi_dot += gphi * pd[j]
             psi_dot += gpsi * pd[j]
-        ru = cu * x1_ddot + l8 * cphi * phi_dot**2 + l4 * cpsi * psi_dot**2
-        rw = pdd[3] + l8 * sphi * phi_dot**2 + l4 * spsi * psi_dot**2
+        ru = cu * x1_ddot + l8 * cphi * (phi_dot * phi_dot) + l4 * cpsi * (psi_dot * psi_dot)
+        rw = pdd[3] + l8 * sphi * (phi_dot * phi_dot) + l4 * spsi * (psi_dot * psi_dot)
         acc[4 * leg] = g[BETA_DDOT]
         acc[4 * leg + 1] = cx4 * x1_ddot
         acc[4 * leg + 2] = (cpsi * ru + spsi * rw) / (l8 * sd)
@@ -219,11 +210,11 @@ def _condition_bound(grad):
     c01 = a[1, 2] * a[2, 0] - a[1, 0] * a[2, 2]
     c02 = a[1, 0] * a[2, 1] - a[1, 1] * a[2, 0]
     det = a[0, 0] * c00 + a[0, 1] * c01 + a[0, 2] * c02
-    adj2 = c00**2 + c01**2 + c02**2
-    adj2 += (a[0, 2] * a[2, 1] - a[0, 1] * a[2, 2]) ** 2 + (a[0, 0] * a[2, 2] - a[0, 2] * a[2, 0]) ** 2
-    adj2 += (a[0, 1] * a[2, 0] - a[0, 0] * a[2, 1]) ** 2 + (a[0, 1] * a[1, 2] - a[0, 2] * a[1, 1]) ** 2
-    adj2 += (a[0, 2] * a[1, 0] - a[0, 0] * a[1, 2]) ** 2 + (a[0, 0] * a[1, 1] - a[0, 1] * a[1, 0]) ** 2
-    return math.sqrt((a**2).sum() * adj2) / abs(det), det
+    adj2 = c00 * c00 + c01 * c01 + c02 * c02
+    adj2 += _sq(a[0, 2] * a[2, 1] - a[0, 1] * a[2, 2]) + _sq(a[0, 0] * a[2, 2] - a[0, 2] * a[2, 0])
+    adj2 += _sq(a[0, 1] * a[2, 0] - a[0, 0] * a[2, 1]) + _sq(a[0, 1] * a[1, 2] - a[0, 2] * a[1, 1])
+    adj2 += _sq(a[0, 2] * a[1, 0] - a[0, 0] * a[1, 2]) + _sq(a[0, 0] * a[1, 1] - a[0, 1] * a[1, 0])
+    return math.sqrt((a * a).sum() * adj2) / abs(det), det
 
 
 # ----------------------------------------------------------------- batches

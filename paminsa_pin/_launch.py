@@ -43,15 +43,31 @@ def _handled_interrupt_exit(status: int) -> None:
         os._exit(status)
 
 
+#: the subcommands that evaluate one pose: their process runs the kernels as plain Python
+#: (:func:`paminsa_pin._jit.interpret`), as numba's start-up would cost more than their work
+ONE_POSE = ("ik", "statics")
+
+
+def _subcommand(args: list[str]) -> str | None:
+    """The subcommand of a command line (its first word that is not an option: ``paminsa`` itself
+    takes only ``--help`` and ``--version``)."""
+    return next((a for a in args if not a.startswith("-")), None)
+
+
 def main(argv: list[str] | None = None) -> int:
     """The console script ``paminsa``: import the command line under the interrupt handling, run
     it with ``argv`` (default ``sys.argv[1:]``) and return its exit status.
 
-    Once the command has ended (done, failed or interrupted and reported), a late Ctrl-C while the
-    interpreter shuts down changes nothing: SIGINT is ignored from then on, so the status and the
-    output stay those of the command."""
+    The process of a one-pose command (:data:`ONE_POSE`, ``argv`` None: the whole process is the
+    command) runs the kernels interpreted. Once the command has ended (done, failed or interrupted
+    and reported), a late Ctrl-C while the interpreter shuts down changes nothing: SIGINT is
+    ignored from then on, so the status and the output stay those of the command."""
     try:
         with interrupts_not_lost():
+            if argv is None and _subcommand(sys.argv[1:]) in ONE_POSE:
+                from ._jit import interpret
+
+                interpret()
             from .cli import main as command
 
             status = command(argv)

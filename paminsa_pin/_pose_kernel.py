@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 
+from ._jit import jit as _jit
 from ._kernel import (
     _MAP_ACTUATOR,
     _MAP_TERMS,
@@ -20,7 +21,6 @@ from ._kernel import (
     ACTUATED_SOURCES,
     NPAR,
     NSOURCES,
-    _jit,
     _offsets,
     sample_state,
     work_size,

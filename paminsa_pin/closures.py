@@ -17,7 +17,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
-import scipy.linalg
 
 from .description import CLOSURES
 from .exceptions import SingularityError
@@ -166,6 +165,8 @@ def split_efforts(J: np.ndarray, b: np.ndarray, actuated, passive) -> tuple[np.n
     ``passive`` velocity indices. Returns ``(τ_a, f)``: f the minimum-norm least-squares solution
     of J_pᵀ f = b_p (N per row), τ_a = b_a − J_aᵀ f.
     """
+    import scipy.linalg  # here: a one-pose command does not load scipy (0.1 s)
+
     try:
         f = scipy.linalg.lstsq(J[:, passive].T, b[passive], lapack_driver="gelsd")[0]
     except np.linalg.LinAlgError as exc:

@@ -11,7 +11,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
-import scipy.linalg
 
 from . import _kernel, closures
 from ._arrays import as_batch, like_input, worded_for
@@ -156,6 +155,8 @@ def forward_geometry(robot: PaminsaModel, q_a, near=None, *, tol: float = 1e-13,
 
 def _least_squares(J: np.ndarray, r: np.ndarray, qa: np.ndarray) -> np.ndarray:
     """The Gauss-Newton step of :func:`forward_geometry`; LAPACK failures are singularities."""
+    import scipy.linalg  # here: a one-pose command does not load scipy (0.1 s)
+
     try:
         return scipy.linalg.lstsq(J, r, lapack_driver="gelsy")[0]
     except (np.linalg.LinAlgError, ValueError) as exc:

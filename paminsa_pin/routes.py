@@ -29,7 +29,6 @@ from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 import pinocchio as pin
-from scipy.linalg.lapack import dgetrf, dgetrs
 
 from . import _kernel, closures
 from ._arrays import as_batch, broadcast_rates, like_input, one_sample, worded_for
@@ -205,7 +204,7 @@ class ConstraintRoute(LoopRoute):
             for j, (calc, cd) in enumerate(calcs):
                 calc(m, d, cd)
                 accel_error[j] = cd.constraint_acceleration_error
-            A[i, pas] = -dgetrs(lu, piv, accel_error.ravel()[rs.sets[k]])[0]
+            A[i, pas] = -_lapack().dgetrs(lu, piv, accel_error.ravel()[rs.sets[k]])[0]
         return LoopState(q, V, A, E)
 
 
@@ -285,7 +284,7 @@ def _factor(robot: PaminsaModel, q: np.ndarray, k: int, ws: Workspace, where: np
     """
     rs, npas = robot.row_sets, len(robot.passive_v)
     J = closures.closure_jacobian(robot, q, ws).take(rs.takers[k]).reshape(npas, robot.nv)
-    lu, piv, info = dgetrf(J[:, :npas])
+    lu, piv, info = _lapack().dgetrf(J[:, :npas])
     if info != 0:
         raise SingularityError(
             f"singular closure Jacobian (sample {i}) at {where.tolist()}: the passive block of the "
@@ -297,5 +296,14 @@ def _map(robot: PaminsaModel, lu: np.ndarray, piv: np.ndarray, J_a: np.ndarray) 
     """E (nv, 4): the identity on the actuated rows, E_p = −J_p⁻¹ J_a (LU of J_p) on the passive ones."""
     E = np.zeros((robot.nv, 4))
     E[robot.actuated_v] = np.eye(4)
-    E[robot.passive_v] = -dgetrs(lu, piv, J_a)[0]
+    E[robot.passive_v] = -_lapack().dgetrs(lu, piv, J_a)[0]
     return E
+
+
+@functools.cache
+def _lapack():
+    """scipy's LAPACK wrappers, imported at the first factorisation (a one-pose command, which
+    takes the closed-form route, does not load scipy: 0.1 s)."""
+    from scipy.linalg import lapack
+
+    return lapack

@@ -577,8 +577,8 @@ def test_the_parser_imports_nothing_heavy(args):
 
 def test_a_one_pose_statics_imports_only_what_it_uses():
     modules = imported_by(*["statics", *S_ARGS])
-    assert {"numpy", "pinocchio", "numba", "paminsa_pin.paper"} <= modules  # the work
-    unused = {"scipy.ndimage", "scipy.interpolate", "matplotlib", "dask", "pandas", "meshcat", "tqdm",
+    assert {"numpy", "pinocchio", "paminsa_pin.statics", "paminsa_pin.paper"} <= modules  # the work
+    unused = {"numba", "scipy", "matplotlib", "dask", "pandas", "meshcat", "tqdm",  # the kernels interpreted
               "paminsa_pin.report", "paminsa_pin.simulation", "paminsa_pin.maps", "paminsa_pin.visualize"}
     assert modules & unused == set()
 

@@ -17,7 +17,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import paminsa_pin as pp
-from paminsa_pin import _kernel, geometry, routes
+from paminsa_pin import _jit, _kernel, geometry, routes
 
 
 def _one_by_one(fn, *batches):
@@ -151,13 +151,13 @@ def test_tree_map_takes_two_sources_per_joint(robot):
 
 def test_cache_directory_fallback(monkeypatch, tmp_path):
     """A read-only package and home: the compiled code goes to a temporary directory."""
-    assert _kernel._writable(tmp_path / "not" / "yet")  # a directory to be made in a writable one
+    assert _jit._writable(tmp_path / "not" / "yet")  # a directory to be made in a writable one
     monkeypatch.setattr(numba.config, "CACHE_DIR", "")
-    monkeypatch.setattr(_kernel, "_writable", lambda path: False)
-    _kernel._ensure_cache_dir()
+    monkeypatch.setattr(_jit, "_writable", lambda path: False)
+    _jit._ensure_cache_dir(numba)
     assert numba.config.CACHE_DIR.endswith("paminsa_pin-numba-cache")
     monkeypatch.setattr(numba.config, "CACHE_DIR", str(tmp_path))  # a user's NUMBA_CACHE_DIR is kept
-    _kernel._ensure_cache_dir()
+    _jit._ensure_cache_dir(numba)
     assert str(tmp_path) == numba.config.CACHE_DIR
 
 

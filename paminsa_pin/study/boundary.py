@@ -38,7 +38,7 @@ import math
 import numpy as np
 
 from .. import _kernel
-from .._kernel import _jit
+from .._jit import jit as _jit
 from ..geometry import kernel_parameters, nominal_sign, regular_mask
 from ..parameters import PaminsaParameters
 
@@ -112,13 +112,13 @@ def _condition(grad):
     for i in range(3):
         for j in range(3):
             a[i, j] = grad[4 * i, j]
-    F = (a**2).sum()
+    F = (a * a).sum()
     c = np.empty((3, 3))
     for i in range(3):
         for j in range(3):
             i1, i2, j1, j2 = (i + 1) % 3, (i + 2) % 3, (j + 1) % 3, (j + 2) % 3
             c[i, j] = a[i1, j1] * a[i2, j2] - a[i1, j2] * a[i2, j1]
-    G = (c**2).sum()
+    G = (c * c).sum()
     D = a[0, 0] * c[0, 0] + a[0, 1] * c[0, 1] + a[0, 2] * c[0, 2]
     D2 = D * D
     if D2 == 0.0:

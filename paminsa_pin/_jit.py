@@ -1,0 +1,98 @@
+"""How the kernels run: compiled by numba (the default), or interpreted, numba never imported.
+
+Every compiled function of the package (:mod:`paminsa_pin._kernel`, :mod:`paminsa_pin._pose_kernel`,
+:mod:`paminsa_pin.study.boundary`) is decorated with :func:`jit`. By default that is numba's
+``njit`` with the on-disk cache (``cache=True``), IEEE arithmetic (``error_model="numpy"``: a
+division by zero gives inf or NaN, never an exception) and the GIL released.
+
+A process that evaluates one pose spends more on numba's start-up than on its work: numba's
+import, then, at the first call of a compiled function, the load of its typing and lowering
+registries and of the cached machine code (0.35 s together on a quiet machine, twice numpy and
+Pinocchio's import). :func:`interpret` lets such a process — the console script's one-pose
+commands, ``paminsa statics`` and ``paminsa ik`` — run the same functions as plain Python on the
+same numpy arrays: the same formulas and, operation for operation, the same IEEE arithmetic and
+libm calls (``tests/test_jit.py`` compares the two bit for bit over random poses), at some
+microseconds per operation instead of nanoseconds. Interpreted, each function runs under
+``numpy.errstate(all="ignore")``, as the compiled code raises no floating-point warnings.
+
+The choice is made once per process, when the first kernel is defined (the first import of
+:mod:`paminsa_pin._kernel`).
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any, TypeVar
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+_interpreted = False
+_decided = False
+
+
+def interpret() -> bool:
+    """Run this process's kernels as plain Python, numba never imported, if no kernel has been
+    defined yet; returns whether they will be (False: they are already compiled)."""
+    global _interpreted
+    if not _decided:
+        _interpreted = True
+    return _interpreted
+
+
+def interpreted() -> bool:
+    """Whether this process's kernels run as plain Python (:func:`interpret`)."""
+    return _interpreted
+
+
+def jit(fn: F) -> F:
+    """The package's compiler: numba's ``njit(cache=True, error_model="numpy", nogil=True)``, or,
+    after :func:`interpret`, ``fn`` itself under ``numpy.errstate(all="ignore")``."""
+    global _decided
+    _decided = True
+    if _interpreted:
+        return _quiet(fn)
+    return _njit()(fn)
+
+
+def _quiet(fn: F) -> F:
+    import numpy as np
+
+    @functools.wraps(fn)
+    def run(*args, **kwargs):
+        with np.errstate(all="ignore"):
+            return fn(*args, **kwargs)
+
+    run.py_func = fn  # type: ignore[attr-defined]  # as a numba dispatcher has it
+    return run  # type: ignore[return-value]
+
+
+@functools.cache
+def _njit():
+    import numba
+
+    _ensure_cache_dir(numba)
+    return numba.njit(cache=True, error_model="numpy", nogil=True)
+
+
+def _writable(path: Path) -> bool:
+    while not path.exists():
+        path = path.parent
+    return os.access(path, os.W_OK)
+
+
+def _ensure_cache_dir(numba) -> None:
+    """Give numba a writable cache directory if neither the package's nor the user's is
+    (numba reads ``numba.config.CACHE_DIR`` when it first compiles or loads a function): next to
+    the package's modules when their directory is writable, else numba's per-user directory;
+    when neither is (a read-only installation and home), a temporary directory, unless
+    ``NUMBA_CACHE_DIR`` names one."""
+    if getattr(numba.config, "CACHE_DIR", ""):  # NUMBA_CACHE_DIR
+        return
+    import tempfile
+
+    user_cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+    if not (_writable(Path(__file__).parent / "__pycache__") or _writable(user_cache)):
+        setattr(numba.config, "CACHE_DIR", str(Path(tempfile.gettempdir()) / "paminsa_pin-numba-cache"))  # noqa: B010
