@@ -1,7 +1,7 @@
 """The paper's question as a design study: k and the counterweight option against the torques.
 
 Runs ``k_and_balancing.toml`` (11 values of the amplification factor k × no counterweight, a
-joint-7 counterweight, a counterweight on B3 extended by 5 cm: 33 designs, about a minute on two
+joint-7 counterweight, a counterweight on B3 extended by 5 cm: 33 designs, about 10 s on two
 cores) and draws, against k, the static and dynamic torques of M1–M3, M4's forces and the moving
 mass, one line per option.
 
