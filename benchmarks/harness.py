@@ -270,6 +270,27 @@ class MujocoSteps:
         return micro(lambda: inverse(m, d), repeat=repeat)
 
 
+def _pinocchio_floor(robot, q, v, steps: int):
+    """A function that makes, ``steps`` times, the Pinocchio calls of one pose-integrator RK4 step
+    and nothing else: four ``crba`` + ``rnea`` pairs (one ``crba`` in the WORLD convention and the
+    potential energy, as the recorded stage), from a Python loop."""
+    m = robot.model
+    d = m.createData()
+    crba, rnea, potential, world = pin.crba, pin.rnea, pin.computePotentialEnergy, pin.Convention.WORLD
+    a0 = np.zeros(m.nv)
+
+    def run() -> None:
+        for _ in range(steps):
+            crba(m, d, q, world)
+            potential(m, d)
+            rnea(m, d, q, v, a0)
+            for _ in range(3):
+                crba(m, d, q)
+                rnea(m, d, q, v, a0)
+
+    return run
+
+
 def bench_simulation(c: Context) -> list[dict]:
     from paminsa_pin.simulation import simulate, trajectory_efforts
 
@@ -307,8 +328,9 @@ def bench_simulation(c: Context) -> list[dict]:
     # mj_step right after it, in both modes (a 0.1-s run would charge 7 µs of set-up to every step)
     pairs, long_steps = (9 if c.quick else 21), 500
     exact_long = trajectory_efforts(r, tr, long_steps * dt, dt)
-    ours, theirs = [], []
+    ours, theirs, floor = [], [], []
     run_mj = mj.steps_for(long_steps)
+    run_floor = _pinocchio_floor(r, q, v, long_steps)
     simulate(r, exact_long, (q, v), long_steps * dt, dt)
     run_mj()
     for _ in range(pairs):
@@ -317,15 +339,24 @@ def bench_simulation(c: Context) -> list[dict]:
         t1 = time.perf_counter()
         run_mj()
         t2 = time.perf_counter()
+        run_floor()
+        t3 = time.perf_counter()
         ours.append((t1 - t0) / long_steps)
         theirs.append((t2 - t1) / long_steps)
+        floor.append((t3 - t2) / long_steps)
     ratios = [a / b for a, b in zip(ours, theirs)]
+    floor_ratios = [a / b for a, b in zip(floor, theirs)]
     t_pose, t_mj = statistics.median(ours), statistics.median(theirs)
     out.append(item("RK4 step at 1 ms / MuJoCo mj_step on to_mjcf(timestep=1e-3)", t_pose * 1e6, "us",
                     statistics.median(ratios), "MuJoCo mj_step (RK4, 1 ms)", "<= 0.8", mj_step_us=t_mj * 1e6,
                     stretch="<= 0.5", integrator="pose", repetitions=pairs, steps_per_repetition=long_steps,
                     ratio_min=min(ratios), ratio_max=max(ratios),
                     note="median of the per-repetition ratios, our run and mj_step alternating"))
+    out.append(item("RK4 step's floor: its 4 crba + rnea pairs alone / MuJoCo mj_step", statistics.median(floor) * 1e6,
+                    "us", statistics.median(floor_ratios), "MuJoCo mj_step (RK4, 1 ms)", None,
+                    ratio_min=min(floor_ratios), ratio_max=max(floor_ratios),
+                    note="the Pinocchio calls of a step from Python, nothing else: what any pose integrator "
+                         "on Pinocchio's Python API pays"))
     if t_kkt is not None:
         out.append(item("RK4 step at 1 ms, KKT integrator / MuJoCo mj_step", t_kkt * 1e6, "us", t_kkt / t_mj,
                         "MuJoCo mj_step (RK4, 1 ms)", None, integrator="kkt"))

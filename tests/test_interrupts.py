@@ -13,8 +13,9 @@ successful one, and it does not count among the interrupts.
 
 The commands run as ``python -m paminsa_pin`` (the console script's launcher,
 ``paminsa_pin._launch:main``). The interpreter's own start-up (its ``site`` module and the
-installation's ``.pth`` files) runs before any code of the package, so the instants start after
-it (1.5 × the life of ``python -c pass``, measured here)."""
+installation's ``.pth`` files) and the launcher's own import run before its interrupt handling is
+in place, so the instants start after them (1.5 × the life of ``python -c "import
+paminsa_pin._launch"``, measured before each test)."""
 
 from __future__ import annotations
 
@@ -91,11 +92,13 @@ def interrupted_at(args: list[str], cwd: Path, instant: float) -> tuple[int, str
     return proc.returncode, out.decode(), err.decode()
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture()
 def interpreter_start(tmp_path_factory) -> float:
-    """1.5 × the median life of ``python -c pass`` (s): the interrupts land after it."""
+    """1.5 × the median life of ``python -c "import paminsa_pin._launch"`` (s), measured right
+    before the test that uses it (the machine's load changes): the interpreter's start-up and the
+    launcher's own import, before its interrupt handling is in place. The interrupts land after it."""
     cwd = tmp_path_factory.mktemp("python")
-    return 1.5 * statistics.median(timed_run(["-c", "pass"], cwd)[0] for _ in range(3))
+    return 1.5 * statistics.median(timed_run(["-c", "import paminsa_pin._launch"], cwd)[0] for _ in range(3))
 
 
 def check(results: list[tuple[float, tuple[int, str, str]]], complete: tuple[int, str, str], folder: Path):

@@ -342,15 +342,17 @@ def _imported(prefixes: tuple[str, ...]) -> list[str]:
 _imported.__module__ = "__main__"
 
 
-def test_a_worker_imports_the_evaluation_only(client, designs, serial):
+def test_a_worker_imports_the_evaluation_only(designs, serial):
     """A study task unpickles into paminsa_pin.study.metrics: the runner's pandas (0.6 s of a
-    worker's first task), the store and the optimiser stay out of the workers."""
-    same(study.run(designs, scheduler=client, poses=POSES, progress=False), serial)
-    for modules in client.run(_imported, ("pandas", "pyarrow", "pymoo")).values():
-        assert modules == []
-    for modules in client.run(_imported, ("paminsa_pin",)).values():
-        assert "paminsa_pin.study.metrics" in modules
-        assert not {"paminsa_pin.study.runner", "paminsa_pin.study.store"} & set(modules)
+    worker's first task), the store and the optimiser stay out of the workers (a fresh cluster:
+    the module's own runs functions of this test module, which imports pandas, on its workers)."""
+    with runner.client_for(None, 1) as client:
+        same(study.run(designs, scheduler=client, poses=POSES, progress=False), serial)
+        for modules in client.run(_imported, ("pandas", "pyarrow", "pymoo")).values():
+            assert modules == []
+        for modules in client.run(_imported, ("paminsa_pin",)).values():
+            assert "paminsa_pin.study.metrics" in modules
+            assert not {"paminsa_pin.study.runner", "paminsa_pin.study.store"} & set(modules)
 
 
 class PeakProcessing(SchedulerPlugin):
