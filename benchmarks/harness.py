@@ -655,7 +655,7 @@ def bench_optimize(c: Context) -> list[dict]:
 
     Both clusters warm, through the path an optimisation takes (a study's tasks, then every
     topology's template on every worker); each repetition runs a fresh optimisation (its own seed:
-    no design seen before) on 1 worker, then the same on 2, and the median of the per-repetition
+    no design seen before) on 1 worker, then the same on 2 (5 repetitions), and the median of the per-repetition
     ratios is kept: the shared machine's parallel capacity varies from minute to minute.
     """
     from paminsa_pin import study
@@ -663,7 +663,7 @@ def bench_optimize(c: Context) -> list[dict]:
 
     space = study.DesignSpace(ranges={"k": (2.5, 4.0), "l_B4": (0.55, 0.70)},
                               choices={"balance": ["none", "joint7", "B3:0.05"]})
-    population, generations, reps = (6, 2, 1) if c.quick else (64, 3, 3)  # the default population
+    population, generations, reps = (6, 2, 1) if c.quick else (64, 3, 5)  # the default population
     args = {"constraints": {"max_static_torque": ("<=", 1e-6)}, "population": population,
             "generations": generations, "progress": False}
     objectives = ["peak_dynamic_torque", "moving_mass"]
