@@ -65,7 +65,6 @@ def _quiet(fn: F) -> F:
         with np.errstate(all="ignore"):
             return fn(*args, **kwargs)
 
-    run.py_func = fn  # type: ignore[attr-defined]  # as a numba dispatcher has it
     return run  # type: ignore[return-value]
 
 
