@@ -5,17 +5,13 @@
 * ``random_poses`` / :func:`regular_poses`: ≥ 500 random poses of the regular test region
   (docs/index.md#regular-test-region: |x|, |y| ≤ 0.15 m, |θ| ≤ 60°, z ∈ [−0.7, −0.2] m), fixed
   seed, without the few poses within 5 cm of an actuator axis or with cond(J_a[:3, :3]) > 1e3;
-* hypothesis strategies :func:`poses_in` (any box), :data:`regular_pose` and :data:`wide_pose`;
-* :func:`kill_a_worker_mid_run`: SIGKILL a Dask worker while a study or an optimisation runs.
+* hypothesis strategies :func:`poses_in` (any box), :data:`regular_pose` and :data:`wide_pose`.
 """
 
 from __future__ import annotations
 
 import os
 import shutil
-import signal
-import threading
-import time
 
 import numpy as np
 import pytest
@@ -91,30 +87,6 @@ def qa_error(a, b) -> np.ndarray:
     d = np.asarray(a, dtype=float) - np.asarray(b, dtype=float)
     d[..., :3] = geometry.wrap(d[..., :3])
     return np.abs(d)
-
-
-def kill_a_worker_mid_run(client, run, ready=lambda: True, *, timeout: float = 60.0, join: float = 120.0,
-                          poll: float = 0.01):
-    """Start ``run()`` in a thread and SIGKILL the first worker of ``client`` as soon as it has a task
-    in flight and ``ready()`` holds (or ``timeout`` s pass, or ``run`` ends); wait ``join`` s for it
-    to end and return its result. Asserts the worker had a task in flight when it was killed, that
-    the run ended, and that the nanny restarted a fresh process in its place."""
-    workers = client.run(os.getpid)  # worker address -> pid
-    victim, pid = next(iter(workers.items()))
-    result: dict = {}
-    thread = threading.Thread(target=lambda: result.update(value=run()))
-    thread.start()
-    deadline = time.monotonic() + timeout
-    while not (ready() and client.processing().get(victim)) and time.monotonic() < deadline and thread.is_alive():
-        time.sleep(poll)
-    in_flight = client.processing().get(victim)
-    os.kill(pid, signal.SIGKILL)
-    thread.join(timeout=join)
-    assert in_flight, "the worker had no design in flight when it was killed"
-    assert not thread.is_alive()
-    client.wait_for_workers(len(workers), timeout=60)
-    assert pid not in client.run(os.getpid).values()
-    return result["value"]
 
 
 @pytest.fixture(scope="session")

@@ -16,6 +16,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 import warnings
 from pathlib import Path
@@ -24,7 +25,6 @@ import numpy as np
 import pandas as pd
 import psutil
 import pytest
-from conftest import kill_a_worker_mid_run
 from distributed.diagnostics.plugin import SchedulerPlugin
 
 from paminsa_pin import study
@@ -128,11 +128,24 @@ def test_two_workers_one_killed_mid_generation_same_front(serial):
         client.wait_for_workers(2, timeout=60)
         plugin = DoneTasks()
         client.cluster.scheduler.add_plugin(plugin)
-        result = kill_a_worker_mid_run(
-            client, lambda: study.optimize(SPACE, OBJECTIVES, constraints=CONSTRAINTS, scheduler=client, **ARGS),
-            lambda: plugin.done > ARGS["population"], timeout=120, join=300, poll=0.005)
-    same(result.front, serial.front)
-    same(result.table, serial.table)
+        victim, pid = next(iter(client.run(os.getpid).items()))
+        result: dict = {}
+        thread = threading.Thread(target=lambda: result.update(r=study.optimize(
+            SPACE, OBJECTIVES, constraints=CONSTRAINTS, scheduler=client, **ARGS)))
+        thread.start()
+        deadline = time.monotonic() + 120
+        while not (plugin.done > ARGS["population"] and client.processing().get(victim)) \
+                and time.monotonic() < deadline and thread.is_alive():
+            time.sleep(0.005)
+        in_flight = client.processing().get(victim)
+        os.kill(pid, signal.SIGKILL)
+        thread.join(timeout=300)
+        assert in_flight, "the worker had no design in flight when it was killed"
+        assert not thread.is_alive()
+        client.wait_for_workers(2, timeout=60)
+        assert pid not in client.run(os.getpid).values()
+    same(result["r"].front, serial.front)
+    same(result["r"].table, serial.table)
 
 
 def test_sigkill_and_resume_equal_an_uninterrupted_run(serial, tmp_path, monkeypatch):

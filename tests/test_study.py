@@ -14,6 +14,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -21,7 +22,6 @@ import numpy as np
 import pandas as pd
 import psutil
 import pytest
-from conftest import kill_a_worker_mid_run
 from distributed.diagnostics.plugin import SchedulerPlugin
 
 import paminsa_pin as pp
@@ -373,11 +373,26 @@ class PeakProcessing(SchedulerPlugin):
 def test_killed_worker_every_row_once(client, designs, serial):
     peak = PeakProcessing()
     client.cluster.scheduler.add_plugin(peak)  # the LocalCluster's scheduler runs in this process
-    table = kill_a_worker_mid_run(client, lambda: study.run(designs, scheduler=client, poses=POSES, progress=False,
-                                                            chunk_size=1, max_in_flight=4))
+    pids = client.run(os.getpid)  # worker address -> pid
+    victim, pid = next(iter(pids.items()))
+    result: dict = {}
+    thread = threading.Thread(target=lambda: result.update(table=study.run(
+        designs, scheduler=client, poses=POSES, progress=False, chunk_size=1, max_in_flight=4)))
+    thread.start()
+    deadline = time.monotonic() + 60
+    while not client.processing().get(victim) and time.monotonic() < deadline:
+        time.sleep(0.01)
+    in_flight = client.processing().get(victim)
+    os.kill(pid, signal.SIGKILL)
+    thread.join(timeout=120)
+    assert in_flight, "the worker had no design in flight when it was killed"
+    assert not thread.is_alive()
+    table = result["table"]
     assert table["design_id"].is_unique and len(table) == len(designs)
     same(table, serial)
-    _check_embedded(client.run(_worker_settings))  # the restarted worker has the embedded settings
+    client.wait_for_workers(2, timeout=60)
+    assert pid not in client.run(os.getpid).values()  # the nanny restarted a fresh process ...
+    _check_embedded(client.run(_worker_settings))  # ... with the embedded settings
     assert 2 <= peak.peak <= 4  # 8 tasks of one design, at most max_in_flight = 4 submitted at once
 
 
