@@ -15,7 +15,8 @@ pays only for what it uses (``paminsa --version`` does not load Pinocchio, numba
 from __future__ import annotations
 
 import importlib
-from typing import TYPE_CHECKING
+
+TYPE_CHECKING = False  # typing.TYPE_CHECKING, without importing typing (2–3 ms of every command's start-up)
 
 if TYPE_CHECKING:  # what the names are, for type checkers and IDEs (imported on first use below)
     from . import cycle, dexterity, paper, trajectory, wrench

@@ -5,19 +5,26 @@ the standard library, and the package's ``__init__`` imports nothing (its names 
 first use), so the interrupt handling below is in place before numpy, Pinocchio, numba or any
 module of the command is imported: a Ctrl-C while they load exits 130 with one line on stderr
 (``paminsa: interrupted``) and no traceback, like one that lands while the command works
-(:func:`paminsa_pin.cli.main`). Before this module runs there is only the interpreter's own
-start-up (its ``site`` module and the installation's ``.pth`` files), which no program reaches.
+(:func:`paminsa_pin.cli.main`); so does one while this module's own imports load. Before this
+module runs there is only the interpreter's own start-up (its ``site`` module and the
+installation's ``.pth`` files), which no program reaches, and the package's ``__init__`` (no
+import but ``importlib``, already loaded).
 
 The pieces the command line shares with it are in :mod:`paminsa_pin._interrupts`.
 """
 
 from __future__ import annotations
 
-import contextlib
-import signal
 import sys
 
-from ._interrupts import INTERRUPTED, from_interrupt, interrupts_not_lost, report_interrupt
+try:  # a Ctrl-C while the launcher itself loads (a few milliseconds) is an interrupt as well
+    import contextlib
+    import signal
+
+    from ._interrupts import INTERRUPTED, from_interrupt, interrupts_not_lost, report_interrupt
+except KeyboardInterrupt:
+    print("paminsa: interrupted", file=sys.stderr, flush=True)
+    raise SystemExit(130) from None
 
 
 def _handled_interrupt_exit(status: int) -> None:

@@ -13,9 +13,9 @@ successful one, and it does not count among the interrupts.
 
 The commands run as ``python -m paminsa_pin`` (the console script's launcher,
 ``paminsa_pin._launch:main``). The interpreter's own start-up (its ``site`` module and the
-installation's ``.pth`` files) and the launcher's own import run before its interrupt handling is
-in place, so the instants start after them (1.5 × the life of ``python -c "import
-paminsa_pin._launch"``, measured before each test)."""
+installation's ``.pth`` files) runs before any interrupt handling can be in place, so the instants
+start after it (2 × the life of ``python -c "import paminsa_pin._launch"``, measured before each
+test: the interpreter's start-up and the launcher's imports)."""
 
 from __future__ import annotations
 
@@ -94,11 +94,13 @@ def interrupted_at(args: list[str], cwd: Path, instant: float) -> tuple[int, str
 
 @pytest.fixture()
 def interpreter_start(tmp_path_factory) -> float:
-    """1.5 × the median life of ``python -c "import paminsa_pin._launch"`` (s), measured right
-    before the test that uses it (the machine's load changes): the interpreter's start-up and the
-    launcher's own import, before its interrupt handling is in place. The interrupts land after it."""
+    """2 × the median life of ``python -c "import paminsa_pin._launch"`` (s) over 5 runs, measured
+    right before the test that uses it (the machine's load changes). That life holds the
+    interpreter's start-up, before any interrupt handling can be in place, and the launcher's
+    imports (already under its handling): the interrupts land after it, with a margin for a run
+    slower than the measured ones."""
     cwd = tmp_path_factory.mktemp("python")
-    return 1.5 * statistics.median(timed_run(["-c", "import paminsa_pin._launch"], cwd)[0] for _ in range(3))
+    return 2 * statistics.median(timed_run(["-c", "import paminsa_pin._launch"], cwd)[0] for _ in range(5))
 
 
 def check(results: list[tuple[float, tuple[int, str, str]]], complete: tuple[int, str, str], folder: Path):
@@ -116,6 +118,23 @@ def check(results: list[tuple[float, tuple[int, str, str]]], complete: tuple[int
 def test_the_console_script_is_the_launcher():
     scripts = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["scripts"]
     assert scripts == {"paminsa": "paminsa_pin._launch:main"}
+
+
+@pytest.mark.parametrize("module", ["paminsa_pin._launch", "paminsa_pin._interrupts"])
+def test_ctrl_c_while_the_launcher_loads(tmp_path, module):
+    """The one window no timed signal hits reliably: an interrupt while ``python -m paminsa_pin``
+    finds and loads the launcher (``__main__``'s import of it) or the handling itself (the
+    launcher's import of ``_interrupts``), raised there by an import hook."""
+    hook = (f"import runpy, sys\n"
+            f"class Interrupt:\n"
+            f"    def find_spec(self, name, path=None, target=None):\n"
+            f"        if name == {module!r}:\n"
+            f"            raise KeyboardInterrupt\n"
+            f"sys.meta_path.insert(0, Interrupt())\n"
+            f"sys.argv = ['paminsa', *{STATICS!r}]\n"
+            f"runpy.run_module('paminsa_pin', run_name='__main__', alter_sys=True)\n")
+    proc = subprocess.run([sys.executable, "-c", hook], capture_output=True, text=True, cwd=tmp_path, env=_env())
+    assert (proc.returncode, proc.stdout, proc.stderr) == INTERRUPTED
 
 
 def test_ctrl_c_over_the_start_up_of_a_command(tmp_path, interpreter_start):
