@@ -1,10 +1,11 @@
-"""Ctrl-C in the command line: the pieces the launcher and the commands share.
+"""Ctrl-C: the pieces the launcher, the commands and the compiler share.
 
 :func:`interrupts_not_lost` (an interrupt swallowed by a weakref callback or a finaliser is
-delivered again), :func:`from_interrupt` (an error caused by the interrupt is the interrupt) and
-:func:`report_interrupt` (the work lets go, one line on stderr). This module imports only cheap
-parts of the standard library: the launcher (:mod:`paminsa_pin._launch`) holds it before anything
-heavy is imported.
+delivered again), :func:`from_interrupt` (an error caused by the interrupt is the interrupt),
+:func:`report_interrupt` (the work lets go, one line on stderr) and :func:`deferred_interrupts`
+(an interrupt waits for the end of a block that must not stop halfway). This module imports only
+cheap parts of the standard library: the launcher (:mod:`paminsa_pin._launch`) holds it before
+anything heavy is imported.
 """
 
 from __future__ import annotations
@@ -81,3 +82,30 @@ def interrupts_not_lost():
     finally:
         active = False
         sys.unraisablehook = previous
+
+
+@contextlib.contextmanager
+def deferred_interrupts():
+    """Hold a Ctrl-C that lands in the block until the block has ended, then raise it.
+
+    For work that corrupts the process if stopped halfway: numba's compilation, and the load of
+    its cached machine code, hand native objects to LLVM in Python code (llvmlite's
+    ``ExecutionEngine.add_module`` marks a module as the engine's one statement after giving it,
+    and a module interrupted in between is freed twice: a segmentation fault later). Only the main
+    thread receives KeyboardInterrupt, so only there, and only while SIGINT's handler is a Python
+    function (Python's own, or the caller's), is it replaced for the block: the signal is kept and
+    the previous handler called with it at the end. Blocks nest."""
+    import threading
+
+    previous = signal.getsignal(signal.SIGINT)
+    if threading.current_thread() is not threading.main_thread() or not callable(previous):
+        yield
+        return
+    held: list = []
+    signal.signal(signal.SIGINT, lambda signum, frame: held.append((signum, frame)))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+        if held:
+            previous(*held[0])

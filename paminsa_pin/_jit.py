@@ -3,7 +3,10 @@
 Every compiled function of the package (:mod:`paminsa_pin._kernel`, :mod:`paminsa_pin._pose_kernel`,
 :mod:`paminsa_pin.study.boundary`) is decorated with :func:`jit`. By default that is numba's
 ``njit`` with the on-disk cache (``cache=True``), IEEE arithmetic (``error_model="numpy"``: a
-division by zero gives inf or NaN, never an exception) and the GIL released.
+division by zero gives inf or NaN, never an exception) and the GIL released. A function's
+compilation, or the load of its cached machine code at its first call, runs under
+:func:`paminsa_pin._interrupts.deferred_interrupts`: a Ctrl-C then is raised once it is done,
+never halfway (where it can leave LLVM's objects freed twice).
 
 A process that evaluates one pose spends more on numba's start-up than on its work: numba's
 import, then, at the first call of a compiled function, the load of its typing and lowering
@@ -72,8 +75,24 @@ def _quiet(fn: F) -> F:
 def _njit():
     import numba
 
+    from ._interrupts import deferred_interrupts
+
     _ensure_cache_dir(numba)
-    return numba.njit(cache=True, error_model="numpy", nogil=True)
+    compiler = numba.njit(cache=True, error_model="numpy", nogil=True)
+
+    def compiled(fn):
+        dispatcher = compiler(fn)
+        compile_for_args = dispatcher._compile_for_args  # what a call without a matching signature runs
+
+        @functools.wraps(compile_for_args)
+        def uninterrupted(*args, **kwargs):
+            with deferred_interrupts():
+                return compile_for_args(*args, **kwargs)
+
+        dispatcher._compile_for_args = uninterrupted
+        return dispatcher
+
+    return compiled
 
 
 def _writable(path: Path) -> bool:

@@ -1,21 +1,24 @@
 """Ctrl-C is an interrupt wherever it lands: a real SIGINT at many instants of a command's life.
 
 Ten instants over the start-up of ``paminsa statics`` (after the interpreter's own start-up: the
-imports of numpy, Pinocchio, numba and the package, the model's construction, the work), spread
-over its shortest duration in three first runs; and fourteen in a small ``paminsa report``: two in its
-imports, then in each of its stages, located live by the stage names of its progress bar (so the
-instants follow the machine's load and a first compilation of the kernels), the engines stage
-(MuJoCo, EXUDYN) included. Each interrupted run must exit 130 with one line on stderr
-(``paminsa: interrupted``, after the progress bar's own line when there is one), nothing on
-stdout, and leave no report folder (finished or partial). A signal that arrives once a command
-has finished (its output complete) is ignored by design: such a ``statics`` run must be a complete,
-successful one, and it does not count among the interrupts.
+imports of numpy, Pinocchio and the package, the model's construction, the work), spread over
+its shortest duration in three first runs, and more, halfway between the last interrupted one and
+the command's end, while fewer than eight interrupted it (the machine's load changes); and
+fourteen in a small ``paminsa report``: two in its imports, then in each of its stages, located
+live by the stage names of its progress bar (so the instants follow the machine's load and a
+first compilation of the kernels), the engines stage (MuJoCo, EXUDYN) included. Each
+interrupted run must exit 130 with one line on stderr (``paminsa: interrupted``, after the
+progress bar's own line when there is one), nothing on stdout, and leave no report folder
+(finished or partial). A signal that arrives once a command has finished (its output complete)
+is ignored by design: such a ``statics`` run must be a complete, successful one, and it does not
+count among the interrupts.
 
 The commands run as ``python -m paminsa_pin`` (the console script's launcher,
 ``paminsa_pin._launch:main``). The interpreter's own start-up (its ``site`` module and the
 installation's ``.pth`` files) runs before any interrupt handling can be in place, so the instants
 start after it (2 × the life of ``python -c "import paminsa_pin._launch"``, measured before each
-test: the interpreter's start-up and the launcher's imports)."""
+test: the interpreter's start-up and the launcher's imports); a run that a signal still hit there
+(its traceback shows only the interpreter's frames) is run again."""
 
 from __future__ import annotations
 
@@ -76,8 +79,30 @@ def timed_run(args: list[str], cwd: Path) -> tuple[float, int, str, str, dict[st
     return time.monotonic() - t0, proc.returncode, out.decode(), err.decode(), stages
 
 
+def before_the_package(result: tuple[int, str, str]) -> bool:
+    """Whether an interrupted run died of a SIGINT that landed before any module of the package
+    but its ``__init__`` ran: Python's traceback, and every frame in it the interpreter's own
+    (``<frozen runpy>``, ``<frozen importlib._bootstrap>``, ...) or the package's ``__init__``.
+    No program can handle an interrupt there; one in the launcher or later must be handled."""
+    status, out, err = result
+    files = re.findall(r'^  File "([^"]+)"', err, flags=re.M)
+    return (status == -signal.SIGINT and out == "" and err.startswith("Traceback (most recent call last):\n")
+            and err.endswith("\nKeyboardInterrupt\n")
+            and all(f.startswith("<frozen ") or f == str(ROOT / "paminsa_pin" / "__init__.py") for f in files))
+
+
 def interrupted_at(args: list[str], cwd: Path, instant: float) -> tuple[int, str, str]:
-    """Run ``args`` and send SIGINT ``instant`` s after starting it: (status, stdout, stderr)."""
+    """Run ``args`` and send SIGINT ``instant`` s after starting it: (status, stdout, stderr). A
+    run that the signal hit before the package's code (:func:`before_the_package`: the machine
+    was slower than measured) is run again at the same instant, up to 5 times."""
+    for _ in range(4):
+        result = _interrupted_at(args, cwd, instant)
+        if not before_the_package(result):
+            return result
+    return _interrupted_at(args, cwd, instant)
+
+
+def _interrupted_at(args: list[str], cwd: Path, instant: float) -> tuple[int, str, str]:
     t0 = time.monotonic()
     proc = _start(args, cwd)
     try:
@@ -145,6 +170,12 @@ def test_ctrl_c_over_the_start_up_of_a_command(tmp_path, interpreter_start):
     duration = min(r[0] for r in runs)  # the shared machine's load varies: the instants fit the fastest run
     instants = [interpreter_start + (0.9 * duration - interpreter_start) * i / 9 for i in range(10)]
     results = [(t, interrupted_at(STATICS, tmp_path, t)) for t in instants]
+    for _ in range(12):  # the machine ran faster than in the timed runs: more instants before the end
+        if sum(r == INTERRUPTED for _, r in results) >= 8:
+            break
+        end = min(t for t, r in results if r != INTERRUPTED)  # the earliest past the command's end
+        last = max((t for t, r in results if r == INTERRUPTED and t < end), default=interpreter_start)
+        results.append(((last + end) / 2, interrupted_at(STATICS, tmp_path, (last + end) / 2)))
     assert check(results, (0, out, ""), tmp_path) >= 8, results
 
 
@@ -189,3 +220,54 @@ def test_ctrl_c_in_every_stage_of_a_report(tmp_path, interpreter_start, engines)
         for instant in (interpreter_start, 2 * interpreter_start):
             assert interrupted_at([*args, "--json"], tmp_path, instant) == INTERRUPTED, instant
         assert list(tmp_path.iterdir()) == []
+
+
+def test_an_interrupt_waits_for_the_end_of_a_deferred_block():
+    from paminsa_pin._interrupts import deferred_interrupts
+
+    done = []
+    with pytest.raises(KeyboardInterrupt), deferred_interrupts():
+        with deferred_interrupts():  # nested: held until the outer block ends
+            signal.raise_signal(signal.SIGINT)
+            time.sleep(0.01)  # the handler has run (the main thread takes signals between bytecodes)
+            done.append("inner")
+        done.append("outer")
+    assert done == ["inner", "outer"]
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+COMPILE_INTERRUPTED = """
+import signal, sys
+from numba.extending import overload
+from paminsa_pin import _jit
+
+def ctrl_c():
+    pass
+
+@overload(ctrl_c)
+def _ctrl_c_while_typing():  # runs inside numba's compilation of add_one
+    signal.raise_signal(signal.SIGINT)
+    return lambda: None
+
+@_jit.jit
+def add_one(x):
+    ctrl_c()
+    return x + 1
+
+try:
+    add_one(1)
+except KeyboardInterrupt:
+    print("interrupted", len(add_one.overloads), add_one(41), len(add_one.overloads))
+"""
+
+
+def test_ctrl_c_in_a_compilation_is_raised_once_it_is_done(tmp_path):
+    """A SIGINT in the middle of numba's compilation (raised from inside its typing) reaches the
+    caller as KeyboardInterrupt after the compilation has finished: the function is compiled
+    (one overload), and the next call runs it without compiling again."""
+    script = tmp_path / "compile_interrupted.py"  # a file: numba's cache locates functions by their file
+    script.write_text(COMPILE_INTERRUPTED)
+    env = {**_env(), "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+    p = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, cwd=tmp_path, env=env,
+                       timeout=300, preexec_fn=_terminal_defaults)
+    assert (p.returncode, p.stdout, p.stderr) == (0, "interrupted 1 42 1\n", "")
