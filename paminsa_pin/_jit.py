@@ -81,7 +81,7 @@ def _njit():
     compiler = numba.njit(cache=True, error_model="numpy", nogil=True)
 
     def compiled(fn):
-        dispatcher = compiler(fn)
+        dispatcher: Any = compiler(fn)
         compile_for_args = dispatcher._compile_for_args  # what a call without a matching signature runs
 
         @functools.wraps(compile_for_args)
