@@ -88,13 +88,13 @@ def interrupts_not_lost():
 def deferred_interrupts():
     """Hold a Ctrl-C that lands in the block until the block has ended, then raise it.
 
-    For work that corrupts the process if stopped halfway: numba's compilation, and the load of
-    its cached machine code, hand native objects to LLVM in Python code (llvmlite's
-    ``ExecutionEngine.add_module`` marks a module as the engine's one statement after giving it,
-    and a module interrupted in between is freed twice: a segmentation fault later). Only the main
-    thread receives KeyboardInterrupt, so only there, and only while SIGINT's handler is a Python
-    function (Python's own, or the caller's), is it replaced for the block: the signal is kept and
-    the previous handler called with it at the end. Blocks nest."""
+    For work that must not stop halfway: numba's compilation, and the load of its cached machine
+    code, hand native objects to LLVM in Python code (llvmlite's ``ExecutionEngine.add_module``
+    marks a module as the engine's one statement after giving it; a module not marked is freed by
+    its own finaliser as well). Only the main thread receives KeyboardInterrupt, so only there,
+    and only while SIGINT's handler is a Python function (Python's own, or the caller's), is it
+    replaced for the block: the signal is kept and the previous handler called with it at the
+    end. Blocks nest."""
     import threading
 
     previous = signal.getsignal(signal.SIGINT)

@@ -6,7 +6,7 @@ Every compiled function of the package (:mod:`paminsa_pin._kernel`, :mod:`pamins
 division by zero gives inf or NaN, never an exception) and the GIL released. A function's
 compilation, or the load of its cached machine code at its first call, runs under
 :func:`paminsa_pin._interrupts.deferred_interrupts`: a Ctrl-C then is raised once it is done,
-never halfway (where it can leave LLVM's objects freed twice).
+never halfway (where it would leave LLVM's objects half-registered).
 
 A process that evaluates one pose spends more on numba's start-up than on its work: numba's
 import, then, at the first call of a compiled function, the load of its typing and lowering
