@@ -648,6 +648,32 @@ def bench_startup(c: Context) -> list[dict]:
     return out
 
 
+def bench_compilation(c: Context) -> list[dict]:
+    """The kernels' compilation: a process making the first calls of every compiled function
+    (``first_calls.py``) on an empty numba cache (it compiles them all) against the same process
+    on the cache it wrote (it loads them). Two repetitions, each on its own empty cache; the
+    median of the per-repetition ratios."""
+    script = [sys.executable, str(Path(__file__).with_name("first_calls.py"))]
+
+    def wall(cache: str) -> float:
+        t0 = time.perf_counter()
+        p = subprocess.run(script, capture_output=True, text=True, env={**os.environ, "NUMBA_CACHE_DIR": cache})
+        if p.returncode != 0:
+            raise RuntimeError(f"first_calls.py failed ({p.returncode}): {p.stderr[-300:]}")
+        return time.perf_counter() - t0
+
+    cold, warm, files = [], [], 0
+    for _ in range(2):
+        with tempfile.TemporaryDirectory() as cache:
+            cold.append(wall(cache))
+            warm.append(wall(cache))
+            files = sum(1 for _ in Path(cache).rglob("*.nbc"))
+    ratios = [a / b for a, b in zip(cold, warm)]
+    return [item("first calls of every kernel on an empty numba cache (compiles them all)", statistics.median(cold),
+                 "s", statistics.median(ratios), "the same process on the cache it wrote", None, repeats=2,
+                 warm_s=statistics.median(warm), cached_functions=files)]
+
+
 def bench_optimize(c: Context) -> list[dict]:
     """study.optimize: the optimiser's own time per generation against the generation's evaluation,
     and 2 workers against 1 (the same optimisation, NSGA-II over k, l_B4 and the counterweight
@@ -754,6 +780,7 @@ ITEMS = [
     ("optimize", bench_optimize),
     ("memory", bench_memory),
     ("startup", bench_startup),
+    ("compilation", bench_compilation),
 ]
 
 
@@ -762,7 +789,7 @@ def run(quick: bool = False, skip=(), log=print) -> dict:
     c = Context(quick)
     items = []
     for key, fn in ITEMS:
-        if key in skip or (quick and key in ("memory", "startup")):  # whole processes: full runs only
+        if key in skip or (quick and key in ("memory", "startup", "compilation")):  # whole processes: full runs
             continue
         t1 = time.perf_counter()
         new = fn(c)

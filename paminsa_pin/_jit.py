@@ -8,6 +8,15 @@ compilation, or the load of its cached machine code at its first call, runs unde
 :func:`paminsa_pin._interrupts.deferred_interrupts`: a Ctrl-C then is raised once it is done,
 never halfway (where it would leave LLVM's objects half-registered).
 
+A function compiled for a call from Python types the arrays it does not write (all but those
+named in ``writes=``) as read-only, whether the caller's are or not, and the caller's types are
+then registered for that machine code: each function is compiled (and cached) once, not once per
+mix of writable and read-only inputs (a frozen constant, a user's read-only view), and a later
+call of either kind goes straight to it. A function that writes an array it did not declare does
+not compile. Likewise a call from
+one compiled function to another types its constant arguments (``closed_forms(..., True, ...)``)
+by their type, not their value: one machine code for every call, not one per constant.
+
 A process that evaluates one pose spends more on numba's start-up than on its work: numba's
 import, then, at the first call of a compiled function, the load of its typing and lowering
 registries and of the cached machine code (0.35 s together on a quiet machine, twice numpy and
@@ -28,7 +37,7 @@ import functools
 import os
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Any, TypeVar, overload
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -50,14 +59,25 @@ def interpreted() -> bool:
     return _interpreted
 
 
-def jit(fn: F) -> F:
+@overload
+def jit(fn: F, /) -> F: ...
+@overload
+def jit(*, writes: tuple[str, ...]) -> Callable[[F], F]: ...
+def jit(fn=None, /, *, writes=()):
     """The package's compiler: numba's ``njit(cache=True, error_model="numpy", nogil=True)``, or,
-    after :func:`interpret`, ``fn`` itself under ``numpy.errstate(all="ignore")``."""
+    after :func:`interpret`, ``fn`` itself under ``numpy.errstate(all="ignore")``. ``@jit`` for a
+    function that writes none of its array arguments, ``@jit(writes=("work",))`` names those it
+    writes (see module)."""
+    if fn is None:
+        return functools.partial(jit, writes=writes)
     global _decided
     _decided = True
     if _interpreted:
         return _quiet(fn)
-    return _njit()(fn)
+    params = fn.__code__.co_varnames[:fn.__code__.co_argcount]
+    if unknown := set(writes) - set(params):
+        raise TypeError(f"{fn.__qualname__} has no parameter {sorted(unknown)} to write")
+    return _njit()(fn, params, tuple(i for i, name in enumerate(params) if name not in writes))
 
 
 def _quiet(fn: F) -> F:
@@ -74,25 +94,57 @@ def _quiet(fn: F) -> F:
 @functools.cache
 def _njit():
     import numba
+    from numba.core.compiler_lock import global_compiler_lock
+    from numba.core.types import Array, unliteral
 
     from ._interrupts import deferred_interrupts
 
     _ensure_cache_dir(numba)
     compiler = numba.njit(cache=True, error_model="numpy", nogil=True)
 
-    def compiled(fn):
+    def compiled(fn, params: tuple[str, ...], read_only: tuple[int, ...]):
         dispatcher: Any = compiler(fn)
         compile_for_args = dispatcher._compile_for_args  # what a call without a matching signature runs
 
+        aliases: set[tuple[int, ...]] = set()
+
         @functools.wraps(compile_for_args)
-        def uninterrupted(*args, **kwargs):
-            with deferred_interrupts():
-                return compile_for_args(*args, **kwargs)
+        def uninterrupted(*args):
+            typed = [_read_only(a) if i in read_only else a for i, a in enumerate(args)]
+            with deferred_interrupts(), global_compiler_lock:
+                entry = compile_for_args(*typed)
+                codes = tuple(dispatcher.typeof_pyval(a)._code for a in args)
+                if any(t is not a for t, a in zip(typed, args)) and codes not in aliases:
+                    aliases.add(codes)  # the caller's types run the same machine code from now on
+                    dispatcher._insert(list(codes), entry, False)
+            return entry
 
         dispatcher._compile_for_args = uninterrupted
+        call_template = dispatcher.get_call_template  # what a call from a compiled function runs
+
+        def as_read(ty, read: bool):
+            ty = unliteral(ty)
+            return ty.copy(readonly=True) if read and isinstance(ty, Array) else ty
+
+        def unspecialised(args, kws):
+            return call_template(tuple(as_read(a, i in read_only) for i, a in enumerate(args)),
+                                 {k: as_read(v, params.index(k) in read_only) for k, v in kws.items()})
+
+        dispatcher.get_call_template = unspecialised
         return dispatcher
 
     return compiled
+
+
+def _read_only(a):
+    """A read-only view of a writable array (else ``a``): what a read-only argument is typed from."""
+    import numpy as np
+
+    if not (isinstance(a, np.ndarray) and a.flags.writeable):
+        return a
+    view = a.view()
+    view.flags.writeable = False
+    return view
 
 
 def _writable(path: Path) -> bool:

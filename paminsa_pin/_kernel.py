@@ -106,7 +106,7 @@ def _dd(j, R, c, s):
     return 1.0 if j == 0 else (-R * s if j == 2 else 0.0), 1.0 if j == 1 else (R * c if j == 2 else 0.0)
 
 
-@_jit
+@_jit(writes=("legs", "grad", "acc"))
 def _sample(par, p, pd, pdd, legs, grad, acc, rates):
     """Closed forms of one pose p (4,) into legs (3, NF) and the rows ∂β_k/∂p of grad (14, 4);
     with ``rates`` all of grad = ∂s/∂p and acc (14,) = s̈ of the sources s along (ṗ, p̈).
@@ -240,7 +240,7 @@ def closed_forms(par, poses, pose_dot, pose_ddot, rates, max_cond):
     return status, legs, Z, grad, acc
 
 
-@_jit
+@_jit(writes=("q", "v", "a"))
 def _tree_sample(qmap, p, pd, legs, Z, grad, acc, q, v, a, rates):
     """q = C s + offset (wrapped where flagged) and, with ``rates``, v = C ṡ, a = C s̈ of one
     sample from its closed forms (legs (3, NF), Z m, grad (14, 4), acc (14,)), C etc. packed in
@@ -358,7 +358,7 @@ def tree_map(C, offset, wrapped, actuated) -> np.ndarray:
     return out
 
 
-@_jit
+@_jit(writes=("inv",))
 def _inverse3(grad, inv):
     """inv (3, 3) = A⁻¹ of A = ∂(θ1, θ2, θ3)/∂(x, y, θ) (rows β_k of grad), by its adjugate."""
     a = np.empty((3, 3))
@@ -375,7 +375,7 @@ def _inverse3(grad, inv):
             inv[i, j] /= det
 
 
-@_jit
+@_jit(writes=("K", "E"))
 def _maps(qmap, grad, K, E):
     """K = C grad = ∂q/∂p and E = K J_a⁻¹ = ∂q/∂q_a (nv, 4) of one sample, E exactly the identity
     on the actuated joints (J_a block-diagonal: the horizontal 3×3 block and 1/k)."""
@@ -398,7 +398,7 @@ def _maps(qmap, grad, K, E):
         E[row, 3] = K[row, 3] / grad[13, 3] if act < 0 else (1.0 if act == 3 else 0.0)
 
 
-@_jit
+@_jit(writes=("work",))
 def sample_state(par, max_cond, qmap, p, pd, pdd, work, with_map):
     """:func:`tree_states` of one sample (p, ṗ, p̈ (4,)) into the buffer ``work``
     (:func:`work_views`; qmap from :func:`tree_map`), with ``with_map`` also K and E.

@@ -67,7 +67,7 @@ def mass_pattern(model) -> np.ndarray:
     return np.array(sorted(pairs), dtype=np.int64)
 
 
-@_jit
+@_jit(writes=("work", "deriv"))
 def _pose_dynamics(qmap, mpairs, work, M, h, tau_ff, y, state, deriv):
     """The equations of motion in the pose p of one state (p, ṗ) = ``state[:8]``:
     M_p p̈ = J_aᵀ τ − h_p.
@@ -117,19 +117,24 @@ def _pose_dynamics(qmap, mpairs, work, M, h, tau_ff, y, state, deriv):
         for r in range(nv):
             x += K[r, i] * h[r]
         rhs[i] = -x
-    tau[:] = tau_ff
+    for j in range(4):
+        tau[j] = tau_ff[j]
     if y[0] != 0.0 or y[1] != 0.0 or y[2] != 0.0 or y[3] != 0.0:
         A = np.empty((3, 3))
         for r in range(3):
             for j in range(3):
                 A[r, j] = grad[4 * r, j]
-        u[:3] = _solve3_transposed(A.T.copy(), y[:3].copy())  # J_a u = y
+        x3 = _solve3_transposed(A.T.copy(), y[:3].copy())  # J_a u = y
+        for j in range(3):
+            u[j] = x3[j]
         u[3] = y[3] / grad[13, 3]
         for i in range(4):
             w[i] = 0.0
             for j in range(4):
                 w[i] += Mp[i, j] * u[j]
-        tau[:3] += _solve3_transposed(A, w[:3].copy())  # M_a y = J_a⁻ᵀ M_p u
+        x3 = _solve3_transposed(A, w[:3].copy())  # M_a y = J_a⁻ᵀ M_p u
+        for j in range(3):
+            tau[j] += x3[j]
         tau[3] += w[3] / grad[13, 3]
     for j in range(4):  # J_aᵀ τ
         x = tau[3] * grad[13, j]
@@ -165,18 +170,19 @@ def _pose_dynamics(qmap, mpairs, work, M, h, tau_ff, y, state, deriv):
 
 
 # ----------------------------------------------------------------- RK4
-@_jit
+@_jit(writes=("y", "rk"))
 def rk4_update(y, k, stage, dt, rk):
     """Classical RK4 bookkeeping after the derivative ``k`` of stage 0–3 of a step from ``y``.
 
     ``rk`` (≥ 2, n): rk[0] the next stage's input state (after stage 3: the new y, also written
     into ``y``), rk[1] the running sum k1 + 2 k2 + 2 k3 + k4."""
-    if stage == 0:
-        rk[1, :] = k
-    elif stage < 3:
-        rk[1, :] += 2 * k
-    else:
-        rk[1, :] += k
+    for i in range(y.shape[0]):
+        if stage == 0:
+            rk[1, i] = k[i]
+        elif stage < 3:
+            rk[1, i] += 2 * k[i]
+        else:
+            rk[1, i] += k[i]
     c = dt / 2 if stage < 2 else dt
     if stage < 3:
         for i in range(y.shape[0]):
@@ -184,7 +190,7 @@ def rk4_update(y, k, stage, dt, rk):
     else:
         for i in range(y.shape[0]):
             y[i] += dt / 6 * rk[1, i]
-        rk[0, :] = y
+            rk[0, i] = y[i]
 
 
 def pack_model(par, qmap, mpairs, actuated) -> np.ndarray:
@@ -222,7 +228,7 @@ def stage_views(work: np.ndarray, nv: int) -> dict[str, np.ndarray]:
             "cmd": work[o + 50:o + 54], "gains": work[o + 54:o + 56]}
 
 
-@_jit
+@_jit(writes=("work",))
 def pose_stage(model, M, h, drive, i, stage, dt, work):
     """One RK4 stage of the equations of motion in the pose, state y = (p, ṗ, work) (9,).
 
@@ -253,21 +259,11 @@ def pose_stage(model, M, h, drive, i, stage, dt, work):
     T = _pose_dynamics(qmap, mpairs, work, M, h, row[:4], cmd, rk[0], k)
     if stage == 0 or stage == 4:
         otau = offsets[3]
-        rec[:4] = work[otau:otau + 4]
+        for j in range(4):
+            rec[j] = work[otau + j]
         rec[4] = T
     if stage == 4:
         return 0
     rk4_update(y, k, stage, dt, rk)
     x = rk[0]
     return sample_state(par, np.inf, qmap, x[:4], x[4:8], rk[3, :4], work, False)
-
-
-@_jit
-def max_abs(x):
-    """max |x_i| of a vector (NaN if any x_i is)."""
-    out = 0.0
-    for i in range(x.shape[0]):
-        a = abs(x[i])
-        if not a <= out:
-            out = a
-    return out

@@ -18,8 +18,10 @@ ITEM_KEYS = {"name", "value", "unit", "ratio", "target", "met"}
 @pytest.fixture(scope="module")
 def results(tmp_path_factory):
     out = tmp_path_factory.mktemp("bench") / "results.json"
+    # A hang guard, not a speed check: on an empty numba cache (a fresh clone) the run first
+    # compiles every kernel, about 40 s of a quiet 2-core machine and twice that on a loaded one.
     p = subprocess.run([sys.executable, str(RUN), "--quick", "--out", str(out)], capture_output=True, text=True,
-                       timeout=120)
+                       timeout=900)
     assert p.returncode == 0, p.stderr[-2000:]
     return out, p.stdout
 
@@ -34,7 +36,7 @@ def test_json_schema(results):
     groups = {it["group"] for it in items}
     assert {"inverse_dynamics", "statics", "paper_model", "inverse_geometry", "simulation", "context",
             "naive"} <= groups
-    assert "memory" not in groups and "startup" not in groups  # skipped in quick mode (whole processes)
+    assert not {"memory", "startup", "compilation"} & groups  # skipped in quick mode (whole processes)
     for it in items:
         assert set(it) >= ITEM_KEYS, it
         assert isinstance(it["name"], str) and isinstance(it["unit"], str)

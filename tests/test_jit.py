@@ -113,3 +113,112 @@ def test_a_one_pose_command_says_what_the_compiled_kernels_say(args, capsys):
     assert "numba" not in names and "scipy" not in names
     if "--json" in args:
         json.loads(p.stdout)
+
+
+def test_a_kernel_is_compiled_once_for_writable_and_read_only_inputs():
+    """A fresh process runs the package on writable inputs, then on the same inputs read-only
+    (and the converse): every kernel has one machine code (one signature), the second round
+    compiles nothing nor takes numba's slow path (the first call of a new type mix), and the
+    results are the same bits."""
+    script = textwrap.dedent("""
+        import json
+        import numpy as np
+        import paminsa_pin as pp
+        from paminsa_pin import _kernel, _pose_kernel
+        from paminsa_pin.geometry import regular_region_poses
+        from paminsa_pin.study import boundary
+
+        kernels = {f"{m.__name__}.{n}": f for m in (_kernel, _pose_kernel, boundary)
+                   for n, f in vars(m).items() if hasattr(f, "signatures")}
+        robot = pp.Paminsa()
+        poses = regular_region_poses(robot.params, 6, seed=5)
+        rng = np.random.default_rng(2)
+        pd, pdd = rng.normal(0, 0.2, (6, 4)), rng.normal(0, 0.5, (6, 4))
+
+        def frozen(a):
+            a = a.copy()
+            a.flags.writeable = False
+            return a
+
+        def run(p, v, a):
+            q, qd = robot.state(p[0], v[0])[:2]
+            tau = robot.static_torques(p[0])
+            sim = pp.simulate(robot, lambda t, state: tau, (q, qd), 0.004, 0.002)
+            return [robot.inverse_dynamics(p, v, a), robot.inverse_dynamics(p[0], v[0], a[0]),
+                    robot.static_torques(p), robot.static_torques(p[1]), robot.inverse_geometry(p),
+                    robot.configuration(p), boundary.regular_nominal_mask(robot.params, p, 1e4).astype(float),
+                    sim.q]
+
+        slow = []
+        def counting(name, f, original):
+            def call(*args):
+                slow.append(name)
+                return original(*args)
+            return call
+
+        first = run(poses, pd, pdd) + run(frozen(poses), frozen(pd), frozen(pdd))
+        for name, f in kernels.items():
+            f._compile_for_args = counting(name, f, f._compile_for_args)
+        second = run(frozen(poses), frozen(pd), frozen(pdd)) + run(poses, pd, pdd)
+        same = all(np.array_equal(x, y) for x, y in zip(first, second[len(second) // 2:] + second[:len(second) // 2]))
+        print(json.dumps({"signatures": {n: len(f.signatures) for n, f in kernels.items()}, "slow": slow,
+                          "same": same}))
+    """)
+    p = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, env=ENV, cwd=ROOT,
+                       timeout=900)
+    assert p.returncode == 0, p.stderr[-3000:]
+    out = json.loads(p.stdout)
+    counts = out["signatures"]
+    assert {n for n, c in counts.items() if c > 1} == set()
+    # the functions called from Python (those they call are linked into them, and show no
+    # signature of their own when loaded from the cache)
+    assert {n for n, c in counts.items() if c == 1} >= {
+        "paminsa_pin._kernel.tree_states", "paminsa_pin._kernel.sample_state", "paminsa_pin._kernel.project",
+        "paminsa_pin._kernel.configurations", "paminsa_pin._kernel.closed_forms", "paminsa_pin._pose_kernel.pose_stage",
+        "paminsa_pin.study.boundary._inside_batch"}
+    assert out["slow"] == [] and out["same"]
+
+
+def test_read_only_typing_is_checked_by_the_compiler():
+    """``jit`` types the arrays a function does not declare in ``writes=`` read-only: writing one
+    does not compile; declared, it does and writes; a writable and a read-only input share one
+    machine code; a name that is not a parameter is refused when the function is defined."""
+    import numba
+
+    @_jit.jit
+    def undeclared(a, b):
+        a[0] = b[0]
+
+    @_jit.jit(writes=("a",))
+    def declared(a, b):
+        a[0] = b[0]
+        return b[0]
+
+    with pytest.raises(numba.core.errors.TypingError, match="readonly"):
+        undeclared(np.zeros(1), np.ones(1))
+    a, b = np.zeros(1), np.full(1, 3.0)
+    frozen = b.copy()
+    frozen.flags.writeable = False
+    assert declared(a, b) == 3.0 and a[0] == 3.0
+    assert declared(a, frozen) == 3.0
+    assert len(declared.signatures) == 1
+    assert declared.signatures[0][0].mutable and not declared.signatures[0][1].mutable
+    with pytest.raises(TypeError, match=r"no parameter \['c'\]"):
+        _jit.jit(writes=("c",))(lambda a, b: None)
+
+
+def test_a_constant_argument_does_not_specialise_the_function_it_is_given_to():
+    """One compiled function calling another with constants (True, False, 3) compiles the callee
+    once, for the constants' types."""
+
+    @_jit.jit
+    def inner(x, flag, n):
+        return x * n if flag else x
+
+    @_jit.jit
+    def outer(x):
+        return inner(x, True, 3) + inner(x, False, 2) + inner(x, x > 0, 1)
+
+    assert outer(2.0) == 6.0 + 2.0 + 2.0
+    assert [str(t) for t in inner.signatures[0]] == ["float64", "bool", "int64"]
+    assert len(inner.signatures) == 1

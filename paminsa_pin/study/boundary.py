@@ -83,7 +83,7 @@ def _crossings(params, max_condition, phi, theta, z, step, tol) -> np.ndarray:
     return lo
 
 
-@_jit
+@_jit(writes=("p", "legs", "grad", "acc"))
 def _inside_pose(par, max_cond, nominal, x, y, theta, z, p, zeros, legs, grad, acc):
     """:func:`regular_mask`'s test of one pose (x, y, θ, z) (the orientation test is the caller's)."""
     p[0], p[1], p[2], p[3] = x, y, theta, z
@@ -181,7 +181,7 @@ def _compiled_crossings(par, max_cond, nominal, phi, theta, z, step, tol, n_step
     return best, first, last
 
 
-@_jit
+@_jit(writes=("J_a",))
 def _inside_batch(par, max_cond, nominal, poses, r_b, r_pl, J_a):
     """:func:`_inside_pose` of poses (N, 4), with the orientation test (R_b cos θ > R_pl): bool
     (N,); the actuation Jacobian of the poses inside into J_a (N, 4, 4) (its rows β_k, and 1/k)."""
