@@ -13,9 +13,9 @@ named in ``writes=``) as read-only, whether the caller's are or not, and the cal
 then registered for that machine code: each function is compiled (and cached) once, not once per
 mix of writable and read-only inputs (a frozen constant, a user's read-only view), and a later
 call of either kind goes straight to it. A function that writes an array it did not declare does
-not compile. Likewise a call from
-one compiled function to another types its constant arguments (``closed_forms(..., True, ...)``)
-by their type, not their value: one machine code for every call, not one per constant.
+not compile. Likewise a call from one compiled function to another types its constant arguments
+(``closed_forms(..., True, ...)``) by their type, not their value: one machine code for every
+call, not one per constant.
 
 A process that evaluates one pose spends more on numba's start-up than on its work: numba's
 import, then, at the first call of a compiled function, the load of its typing and lowering
@@ -113,10 +113,11 @@ def _njit():
             typed = [_read_only(a) if i in read_only else a for i, a in enumerate(args)]
             with deferred_interrupts(), global_compiler_lock:
                 entry = compile_for_args(*typed)
-                codes = tuple(dispatcher.typeof_pyval(a)._code for a in args)
-                if any(t is not a for t, a in zip(typed, args)) and codes not in aliases:
-                    aliases.add(codes)  # the caller's types run the same machine code from now on
-                    dispatcher._insert(list(codes), entry, False)
+                if any(t is not a for t, a in zip(typed, args)):  # the caller's types: the same machine code
+                    codes = tuple(dispatcher.typeof_pyval(a)._code for a in args)
+                    if codes not in aliases:
+                        aliases.add(codes)
+                        dispatcher._insert(list(codes), entry, False)
             return entry
 
         dispatcher._compile_for_args = uninterrupted

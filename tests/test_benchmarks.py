@@ -19,7 +19,7 @@ ITEM_KEYS = {"name", "value", "unit", "ratio", "target", "met"}
 def results(tmp_path_factory):
     out = tmp_path_factory.mktemp("bench") / "results.json"
     # A hang guard, not a speed check: on an empty numba cache (a fresh clone) the run first
-    # compiles every kernel, about 40 s of a quiet 2-core machine and twice that on a loaded one.
+    # compiles every kernel (about 80 s in all on a quiet 2-core machine, twice that loaded).
     p = subprocess.run([sys.executable, str(RUN), "--quick", "--out", str(out)], capture_output=True, text=True,
                        timeout=900)
     assert p.returncode == 0, p.stderr[-2000:]

@@ -150,7 +150,7 @@ def test_a_kernel_is_compiled_once_for_writable_and_read_only_inputs():
                     sim.q]
 
         slow = []
-        def counting(name, f, original):
+        def counting(name, original):
             def call(*args):
                 slow.append(name)
                 return original(*args)
@@ -158,7 +158,7 @@ def test_a_kernel_is_compiled_once_for_writable_and_read_only_inputs():
 
         first = run(poses, pd, pdd) + run(frozen(poses), frozen(pd), frozen(pdd))
         for name, f in kernels.items():
-            f._compile_for_args = counting(name, f, f._compile_for_args)
+            f._compile_for_args = counting(name, f._compile_for_args)
         second = run(frozen(poses), frozen(pd), frozen(pdd)) + run(poses, pd, pdd)
         same = all(np.array_equal(x, y) for x, y in zip(first, second[len(second) // 2:] + second[:len(second) // 2]))
         print(json.dumps({"signatures": {n: len(f.signatures) for n, f in kernels.items()}, "slow": slow,
