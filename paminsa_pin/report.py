@@ -25,6 +25,7 @@ import numpy as np
 from tqdm.auto import tqdm
 
 from . import cycle, dexterity, simulation, trajectory, wrench
+from ._interrupts import deferred_interrupts
 from .balancing import balance
 from .document import Block, Figure, Paragraph, Table, to_html, to_markdown
 from .exceptions import InfeasibleTaskError, ParameterError
@@ -170,6 +171,27 @@ def _check_out(out: Path) -> None:
                                   "it would be replaced: choose another folder", str(out))
 
 
+@contextlib.contextmanager
+def _atomic_folder(out: Path):
+    """A hidden sibling folder of ``out`` to write into, renamed onto ``out`` when the block ends
+    and removed if it raises. Ctrl-C is held while the folder is made, renamed or removed, so an
+    interrupt at any instant leaves the old folder or the new one, and no temporary folder."""
+    tmp = out.with_name(f".{out.name}.partial-{secrets.token_hex(4)}")
+    made = False
+    try:
+        with deferred_interrupts():
+            tmp.mkdir()
+            made = True
+        yield tmp
+        with deferred_interrupts():
+            _replace(tmp, out)
+    except BaseException:
+        if made:
+            with deferred_interrupts():
+                shutil.rmtree(tmp, ignore_errors=True)
+        raise
+
+
 def _replace(tmp: Path, out: Path) -> None:
     """Rename ``tmp`` onto ``out``; an existing ``out`` is moved aside first and removed last."""
     if not out.exists():
@@ -239,15 +261,8 @@ def run_report(params: PaminsaParameters | None = None, out: str | Path = "repor
     out = Path(out).resolve()
     _check_out(out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(f".{out.name}.partial-{secrets.token_hex(4)}")
-    tmp.mkdir()
-    try:
-        numbers = _write(params, params_source, tmp, map_resolution, progress, engines, limits, limits_source)
-        _replace(tmp, out)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    return numbers
+    with _atomic_folder(out) as tmp:
+        return _write(params, params_source, tmp, map_resolution, progress, engines, limits, limits_source)
 
 
 # ---------------------------------------------------------------------------- the analyses

@@ -8,8 +8,10 @@ from __future__ import annotations
 import json
 import os
 import re
+import signal
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -346,6 +348,50 @@ def test_folder_is_written_atomically(tmp_path, monkeypatch, interrupt):
     with pytest.raises(interrupt):
         report_module.run_report(out=tmp_path / "new", map_resolution=20, progress=False, engines=())
     assert sorted(p.name for p in tmp_path.iterdir()) == ["old"]
+
+
+def _ctrl_c_after(monkeypatch, owner, name, when=lambda *args: True):
+    """Ctrl-C (a real SIGINT to this process) each time ``owner.name`` has done its work on
+    arguments ``when`` accepts."""
+    real = getattr(owner, name)
+
+    def then_interrupted(*args, **kwargs):
+        result = real(*args, **kwargs)
+        if when(*args):
+            signal.raise_signal(signal.SIGINT)
+        return result
+
+    monkeypatch.setattr(owner, name, then_interrupted)
+
+
+@pytest.mark.parametrize("instant", ["folder made", "folder removed", "old report moved aside"])
+def test_ctrl_c_at_each_step_of_the_atomic_write(tmp_path, monkeypatch, instant):
+    """A Ctrl-C at the instants between the folder operations of the atomic write (the temporary
+    folder just made, its removal after a failure, the old report just moved aside for the new one)
+    ends in KeyboardInterrupt and leaves the old report or the whole new one, and nothing else."""
+    out = tmp_path / "rep"
+    before = _existing_report(out)
+
+    def write(params, params_source, tmp, *args):
+        (tmp / "report.json").write_text('{"new": true}')
+        (tmp / "report.md").write_text("# new")
+        if instant == "folder removed":
+            raise RuntimeError("failed after it started writing")
+        return {"new": True}
+
+    monkeypatch.setattr(report_module, "_write", write)
+    if instant == "folder made":
+        _ctrl_c_after(monkeypatch, Path, "mkdir", lambda path, *args: ".partial-" in path.name)
+    elif instant == "folder removed":
+        _ctrl_c_after(monkeypatch, os, "unlink")  # inside shutil.rmtree, after its first file
+    else:
+        _ctrl_c_after(monkeypatch, Path, "rename", lambda path, target: path == out)
+    with pytest.raises(KeyboardInterrupt):
+        report_module.run_report(out=out, progress=False, engines=())
+    assert [p.name for p in tmp_path.iterdir()] == ["rep"]
+    after = {p.name: p.read_text() for p in out.iterdir()}
+    assert after == ({"report.json": '{"new": true}', "report.md": "# new"} if instant == "old report moved aside"
+                     else before)
 
 
 def test_refuses_to_replace_other_folders_before_any_work(tmp_path, monkeypatch):
