@@ -271,9 +271,10 @@ class MujocoSteps:
 
 
 def _pinocchio_floor(robot, q, v, steps: int):
-    """A function that makes, ``steps`` times, the Pinocchio calls of one pose-integrator RK4 step
-    and nothing else: four ``crba`` + ``rnea`` pairs (one ``crba`` in the WORLD convention and the
-    potential energy, as the recorded stage), from a Python loop."""
+    """A function that makes, ``steps`` times, the Pinocchio calls that one pose-integrator RK4 step
+    would make on Pinocchio's Python API, and nothing else: four ``crba`` + ``rnea`` pairs (one
+    ``crba`` in the WORLD convention and the potential energy, as for the recorded stage), from a
+    Python loop (the compiled pass of ``paminsa_pin._tree_kernel`` does their work)."""
     m = robot.model
     d = m.createData()
     crba, rnea, potential, world = pin.crba, pin.rnea, pin.computePotentialEnergy, pin.Convention.WORLD
@@ -352,11 +353,11 @@ def bench_simulation(c: Context) -> list[dict]:
                     stretch="<= 0.5", integrator="pose", repetitions=pairs, steps_per_repetition=long_steps,
                     ratio_min=min(ratios), ratio_max=max(ratios),
                     note="median of the per-repetition ratios, our run and mj_step alternating"))
-    out.append(item("RK4 step's floor: its 4 crba + rnea pairs alone / MuJoCo mj_step", statistics.median(floor) * 1e6,
-                    "us", statistics.median(floor_ratios), "MuJoCo mj_step (RK4, 1 ms)", None,
-                    ratio_min=min(floor_ratios), ratio_max=max(floor_ratios),
-                    note="the Pinocchio calls of a step from Python, nothing else: what any pose integrator "
-                         "on Pinocchio's Python API pays"))
+    out.append(item("a step's 4 crba + rnea pairs on Pinocchio's Python API alone / MuJoCo mj_step",
+                    statistics.median(floor) * 1e6, "us", statistics.median(floor_ratios), "MuJoCo mj_step (RK4, 1 ms)",
+                    None, ratio_min=min(floor_ratios), ratio_max=max(floor_ratios),
+                    note="the Pinocchio calls a pose integrator on the Python API would make per step, nothing "
+                         "else: what the compiled pass (paminsa_pin._tree_kernel) replaces"))
     if t_kkt is not None:
         out.append(item("RK4 step at 1 ms, KKT integrator / MuJoCo mj_step", t_kkt * 1e6, "us", t_kkt / t_mj,
                         "MuJoCo mj_step (RK4, 1 ms)", None, integrator="kkt"))

@@ -29,6 +29,12 @@ microseconds per operation instead of nanoseconds. Interpreted, each function ru
 
 The choice is made once per process, when the first kernel is defined (the first import of
 :mod:`paminsa_pin._kernel`).
+
+numba checks a function's cached machine code against its own source file only, but that code
+holds the compiled functions it calls from other modules: after an edit of
+:mod:`paminsa_pin._tree_kernel` alone (or a checkout that changes only it), the pose stage would
+load its old machine code, built with the old callee, and run it. So every compiled function's
+cache is keyed on the contents of all the modules of :data:`KERNEL_MODULES` as well.
 """
 
 from __future__ import annotations
@@ -40,6 +46,9 @@ from pathlib import Path
 from typing import Any, TypeVar, overload
 
 F = TypeVar("F", bound=Callable[..., Any])
+
+#: the package's modules whose compiled functions call one another (paths in the package)
+KERNEL_MODULES = ("_jit.py", "_kernel.py", "_pose_kernel.py", "_tree_kernel.py", "study/boundary.py")
 
 _interpreted = False
 _decided = False
@@ -104,6 +113,8 @@ def _njit():
 
     def compiled(fn, params: tuple[str, ...], read_only: tuple[int, ...]):
         dispatcher: Any = compiler(fn)
+        cache_file = dispatcher._cache._cache_file  # its index is valid for this stamp only
+        cache_file._source_stamp = (cache_file._source_stamp, sources_digest())
         compile_for_args = dispatcher._compile_for_args  # what a call without a matching signature runs
 
         aliases: set[tuple[int, ...]] = set()
@@ -135,6 +146,17 @@ def _njit():
         return dispatcher
 
     return compiled
+
+
+@functools.cache
+def sources_digest() -> str:
+    """SHA-256 of the modules of :data:`KERNEL_MODULES`, hex: part of every cache's stamp."""
+    import hashlib
+
+    digest, root = hashlib.sha256(), Path(__file__).parent
+    for name in KERNEL_MODULES:
+        digest.update(name.encode() + b"\0" + (root / name).read_bytes())
+    return digest.hexdigest()
 
 
 def _read_only(a):

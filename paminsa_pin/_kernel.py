@@ -309,11 +309,11 @@ _SMALL = 48  # scratch of the pose dynamics (M_p, its Cholesky factor, four 4-ve
 
 @_jit
 def _offsets(nv):
-    """Offsets in a one-sample buffer of q, v, a (nv,), tau (4,), K, E, M K (nv × 4) and the scratch."""
+    """Offsets in a one-sample buffer of q, v, a (nv,), tau (4,), K, E (nv × 4) and the scratch."""
     q = _W_Q
     tau = q + 3 * nv
     K = tau + 4
-    return q, q + nv, q + 2 * nv, tau, K, K + 4 * nv, K + 8 * nv, K + 12 * nv
+    return q, q + nv, q + 2 * nv, tau, K, K + 4 * nv, K + 8 * nv
 
 
 @_jit
@@ -326,7 +326,7 @@ def work_size(nv):
 def work_slices(nv: int) -> dict[str, tuple[slice, tuple[int, ...]]]:
     """Where a one-sample buffer holds legs (3, NF), grad (14, 4), acc (14,), q, v, a (nv,),
     tau (4,), K = ∂q/∂p and E = ∂q/∂q_a (nv, 4): name → (slice, shape)."""
-    q, v, a, tau, K, E, _, _ = _offsets(nv)
+    q, v, a, tau, K, E, _ = _offsets(nv)
     return {"legs": (slice(0, _W_GRAD), (3, NF)), "grad": (slice(_W_GRAD, _W_ACC), (NSOURCES, 4)),
             "acc": (slice(_W_ACC, q), (NSOURCES,)), "q": (slice(q, v), (nv,)), "v": (slice(v, a), (nv,)),
             "a": (slice(a, tau), (nv,)), "tau": (slice(tau, K), (4,)), "K": (slice(K, E), (nv, 4)),
@@ -408,7 +408,7 @@ def sample_state(par, max_cond, qmap, p, pd, pdd, work, with_map):
     grad = work[_W_GRAD:_W_ACC].reshape((NSOURCES, 4))
     acc = work[_W_ACC:_W_Q]
     status = _sample(par, p, pd, pdd, legs, grad, acc, True) | _checks(par, grad, p[2], max_cond)
-    oq, ov, oa, _, oK, oE, _, _ = _offsets(nv)
+    oq, ov, oa, _, oK, oE, _ = _offsets(nv)
     _tree_sample(qmap, p, pd, legs, (p[3] + par[_L5]) / par[_K] + par[_L2], grad, acc,
                  work[oq:ov], work[ov:oa], work[oa:oa + nv], True)
     if with_map:

@@ -25,6 +25,8 @@ from ._kernel import (
     sample_state,
     work_size,
 )
+from ._tree_kernel import _COLUMNS as _TREE_COLUMNS
+from ._tree_kernel import reduced_terms, scratch_size
 
 
 @_jit
@@ -57,66 +59,41 @@ def _solve3_transposed(A, b):
     return x
 
 
-def mass_pattern(model) -> np.ndarray:
-    """The (i, r), i ≤ r, where the joint-space mass matrix of a tree of 1-DOF joints can be
-    non-zero (one joint supports the other), (npairs, 2) int."""
-    pairs = {(min(model.idx_vs[a], model.idx_vs[j]), max(model.idx_vs[a], model.idx_vs[j]))
-             for j in range(1, model.njoints) for a in model.supports[j] if a > 0}
-    if any(model.nvs[j] != 1 for j in range(1, model.njoints)):
-        raise ValueError("the pose dynamics take trees of 1-DOF joints")
-    return np.array(sorted(pairs), dtype=np.int64)
-
-
-@_jit(writes=("work", "deriv"))
-def _pose_dynamics(qmap, mpairs, work, M, h, tau_ff, y, state, deriv):
+@_jit(writes=("work", "scratch", "deriv"))
+def _pose_dynamics(qmap, tree, wrench, work, scratch, tau_ff, y, state, deriv):
     """The equations of motion in the pose p of one state (p, ṗ) = ``state[:8]``:
-    M_p p̈ = J_aᵀ τ − h_p.
+    M_p p̈ = J_aᵀ τ + Q_p − h_p.
 
     ``work`` the state's :func:`sample_state` buffer (its grad: K = C grad = ∂q/∂p, J_a the rows
-    :data:`ACTUATED_SOURCES`; the applied τ is written into its tau), ``qmap`` (:func:`tree_map`),
-    ``M`` (nv, nv) the tree's mass matrix (its upper triangle at ``mpairs``, :func:`mass_pattern`,
-    read), ``h`` (nv,) = rnea(q, v, K̇ ṗ) N·m and N, ``tau_ff`` (4,) efforts, ``y`` (4,) an
+    :data:`ACTUATED_SOURCES`; its q and a₀ = K̇ ṗ give M_p and h_p,
+    :func:`paminsa_pin._tree_kernel.reduced_terms`, with ``tree`` and its ``scratch``; the
+    applied τ is written into its tau), ``qmap`` (:func:`tree_map`), ``wrench`` (4,) Q_p the
+    payload's generalized force (N, N, N·m, N), ``tau_ff`` (4,) efforts, ``y`` (4,) an
     acceleration command on q_a (rad/s², m/s²) added through the reduced mass
-    M_a = J_a⁻ᵀ M_p J_a⁻¹: τ = τ_ff + M_a y; M_p = Kᵀ M K, h_p = Kᵀ h. Writes the time derivative
-    of the state (p, ṗ, work of the actuators) into ``deriv`` (9,): (ṗ, p̈, τ · q̇_a) with
-    q̇_a = J_a ṗ. Returns the kinetic energy T = ½ ṗᵀ M_p ṗ (J).
+    M_a = J_a⁻ᵀ M_p J_a⁻¹: τ = τ_ff + M_a y. Writes the time derivative of the state
+    (p, ṗ, work of the actuators) into ``deriv`` (9,): (ṗ, p̈, τ · q̇_a) with q̇_a = J_a ṗ.
+    Returns the kinetic and potential energies (T, V) = (½ ṗᵀ M_p ṗ, −Σ m g · c) (J).
     """
     nv = qmap.shape[0]
     grad = work[_W_GRAD:_W_ACC].reshape((NSOURCES, 4))
-    _, _, _, otau, oK, _, oMK, osmall = _offsets(nv)
+    oq, _, oa, otau, oK, _, osmall = _offsets(nv)
     tau = work[otau:oK]
     K = work[oK:oK + 4 * nv].reshape((nv, 4))
-    MK = work[oMK:osmall].reshape((nv, 4))
     small = work[osmall:]
     Mp, L = small[:16].reshape((4, 4)), small[16:32].reshape((4, 4))
     rhs, z, u, w = small[32:36], small[36:40], small[40:44], small[44:48]
     pose_dot = state[4:8]
     for row in range(nv):
         for j in range(4):
-            K[row, j] = MK[row, j] = 0.0
+            K[row, j] = 0.0
         for e in range(_MAP_TERMS):
             src = int(qmap[row, 2 * e])
             if src >= 0:
                 for j in range(4):
                     K[row, j] += qmap[row, 2 * e + 1] * grad[src, j]
-    for e in range(mpairs.shape[0]):
-        i, r = int(mpairs[e, 0]), int(mpairs[e, 1])
-        m = M[i, r]
-        for j in range(4):
-            MK[i, j] += m * K[r, j]
-        if i != r:
-            for j in range(4):
-                MK[r, j] += m * K[i, j]
+    V = reduced_terms(tree, work[oq:oq + nv], K, pose_dot, work[oa:oa + nv], scratch, Mp, rhs)
     for i in range(4):
-        for j in range(i, 4):
-            x = 0.0
-            for r in range(nv):
-                x += K[r, i] * MK[r, j]
-            Mp[i, j] = Mp[j, i] = x
-        x = 0.0
-        for r in range(nv):
-            x += K[r, i] * h[r]
-        rhs[i] = -x
+        rhs[i] = wrench[i] - rhs[i]
     for j in range(4):
         tau[j] = tau_ff[j]
     if y[0] != 0.0 or y[1] != 0.0 or y[2] != 0.0 or y[3] != 0.0:
@@ -166,7 +143,7 @@ def _pose_dynamics(qmap, mpairs, work, M, h, tau_ff, y, state, deriv):
             qa_dot += grad[ACTUATED_SOURCES[i], j] * pose_dot[j]
         power += tau[i] * qa_dot
     deriv[8] = power
-    return T
+    return T, V
 
 
 # ----------------------------------------------------------------- RK4
@@ -193,77 +170,116 @@ def rk4_update(y, k, stage, dt, rk):
             rk[0, i] = y[i]
 
 
-def pack_model(par, qmap, mpairs, actuated) -> np.ndarray:
+def pack_model(par, qmap, tree, actuated, wrench) -> np.ndarray:
     """The constant inputs of :func:`pose_stage` in one array (one argument, a cheaper call):
-    (nv, npairs), the tree velocity indices of the 4 actuated joints, the parameter vector, the
-    tree map (nv, 7) and the mass pattern (npairs, 2)."""
-    return np.concatenate([[qmap.shape[0], mpairs.shape[0]], actuated, par, qmap.ravel(),
-                           mpairs.ravel()]).astype(float)
+    (nv, njoints), the tree velocity indices of the 4 actuated joints, the parameter vector, the
+    tree map (nv, 7), the payload's generalized force Q_p (4,) (N, N, N·m, N) and the tree
+    (:func:`paminsa_pin._tree_kernel.pack_tree`, njoints × 30)."""
+    return np.concatenate([[qmap.shape[0], tree.shape[0]], actuated, par, qmap.ravel(), wrench,
+                           tree.ravel()]).astype(float)
 
 
 @_jit
 def _unpack(model):
-    nv, npairs = int(model[0]), int(model[1])
+    nv, nj = int(model[0]), int(model[1])
     o = 6 + NPAR
     qmap = model[o:o + nv * (_MAP_ACTUATOR + 1)].reshape((nv, _MAP_ACTUATOR + 1))
     o += nv * (_MAP_ACTUATOR + 1)
-    return model[6:6 + NPAR], qmap, model[o:o + 2 * npairs].reshape((npairs, 2)), model[2:6]
+    tree = model[o + 4:o + 4 + nj * _TREE_COLUMNS].reshape((nj, _TREE_COLUMNS))
+    return model[6:6 + NPAR], qmap, tree, model[2:6], model[o:o + 4]
 
 
-_STATE = 9 + 4 * 9 + 5 + 4 + 2  # y, RK4's rows (4, 9), the record (τ, T), the command, the gains: pose_stage's tail
+#: pose_stage's tail: y, RK4's rows (4, 9), the record (τ, T, V), the command, the gains
+_STATE = 9 + 4 * 9 + 6 + 4 + 2
 
 
 def stage_size(nv: int) -> int:
-    """Length of a :func:`pose_stage` buffer: a one-sample buffer, then ``stage_views``."""
-    return work_size(nv) + _STATE
+    """Length of a :func:`pose_stage` buffer: a one-sample buffer, ``stage_views``, then the
+    tree kernel's scratch."""
+    return work_size(nv) + _STATE + scratch_size(nv + 1)
 
 
 def stage_views(work: np.ndarray, nv: int) -> dict[str, np.ndarray]:
     """The tail of a :func:`pose_stage` buffer: y (9,) = (p, ṗ, work of the actuators), rk
-    (4, 9) (:func:`rk4_update`'s rows, the stage's derivative, zeros), rec (5,) = (τ, T) of the
-    last record, cmd (4,) the acceleration command on q_a, gains (2,) (k_p s⁻², k_d s⁻¹) of the
-    tracking loop."""
+    (4, 9) (:func:`rk4_update`'s rows, the stage's derivative, zeros), rec (6,) = (τ, T, V) of
+    the last record (N·m and N, J, J), cmd (4,) the acceleration command on q_a, gains (2,)
+    (k_p s⁻², k_d s⁻¹) of the tracking loop."""
     o = work_size(nv)
-    return {"y": work[o:o + 9], "rk": work[o + 9:o + 45].reshape(4, 9), "rec": work[o + 45:o + 50],
-            "cmd": work[o + 50:o + 54], "gains": work[o + 54:o + 56]}
+    return {"y": work[o:o + 9], "rk": work[o + 9:o + 45].reshape(4, 9), "rec": work[o + 45:o + 51],
+            "cmd": work[o + 51:o + 55], "gains": work[o + 55:o + 57]}
 
 
 @_jit(writes=("work",))
-def pose_stage(model, M, h, drive, i, stage, dt, work):
+def pose_stage(model, drive, i, stage, dt, work):
     """One RK4 stage of the equations of motion in the pose, state y = (p, ṗ, work) (9,).
 
     ``model`` from :func:`pack_model`; ``work`` (:func:`stage_size`) holds the tree state of the
-    stage's input rk[0] (:func:`sample_state`) and the tail of :func:`stage_views`; ``M`` and
-    ``h`` are Pinocchio's mass matrix and rnea(q, v, K̇ ṗ) there. ``drive[i]`` is the stage's
-    row of the drive table: (4,) the efforts τ_ff (cmd the command of :func:`_pose_dynamics`,
-    as given), or (12,) τ_ff then the tracking reference (q_a,ref, q̇_a,ref): the command is then
-    cmd = k_p (q_a,ref − q_a) + k_d (q̇_a,ref − q̇_a) with the gains of the buffer and q_a, q̇_a
-    the stage's tree state at the actuated joints. Stage 0 (and 4) writes the applied τ and T
-    into rec; stages 0–3 then advance :func:`rk4_update` and leave the next stage's tree state in
-    ``work`` (stage 4: the derivative only, for the record of the last state). Returns the status
-    bits of the next stage's state."""
-    par, qmap, mpairs, act = _unpack(model)
+    stage's input rk[0] (:func:`sample_state`) and the tail of :func:`stage_views`.
+    ``drive[i]`` is the stage's row of the drive table: (4,) the efforts τ_ff (cmd the command of
+    :func:`_pose_dynamics`, as given), or (12,) τ_ff then the tracking reference
+    (q_a,ref, q̇_a,ref): the command is then cmd = k_p (q_a,ref − q_a) + k_d (q̇_a,ref − q̇_a) with
+    the gains of the buffer and q_a, q̇_a the stage's tree state at the actuated joints. Stage 0
+    (and 4) writes the applied τ, T and V into rec; stages 0–3 then advance :func:`rk4_update`
+    and leave the next stage's tree state in ``work`` (stage 4: the derivative only, for the
+    record of the last state). Returns the status bits of the next stage's state."""
+    par, qmap, tree, act, wrench = _unpack(model)
     nv = qmap.shape[0]
     o = work_size(nv)
     y, rk = work[o:o + 9], work[o + 9:o + 45].reshape((4, 9))
-    rec, cmd = work[o + 45:o + 50], work[o + 50:o + 54]
+    rec, cmd = work[o + 45:o + 51], work[o + 51:o + 55]
     offsets = _offsets(nv)
     row = drive[i]
     if row.shape[0] == 12:  # the tracking loop's command, e = q_a,ref − q_a
-        kp, kd = work[o + 54], work[o + 55]
+        kp, kd = work[o + 55], work[o + 56]
         oq, ov = offsets[0], offsets[1]
         for j in range(4):
             a = int(act[j])
             cmd[j] = kp * (row[4 + j] - work[oq + a]) + kd * (row[8 + j] - work[ov + a])
     k = rk[2]
-    T = _pose_dynamics(qmap, mpairs, work, M, h, row[:4], cmd, rk[0], k)
+    T, V = _pose_dynamics(qmap, tree, wrench, work, work[o + _STATE:], row[:4], cmd, rk[0], k)
     if stage == 0 or stage == 4:
         otau = offsets[3]
         for j in range(4):
             rec[j] = work[otau + j]
-        rec[4] = T
+        rec[4], rec[5] = T, V
     if stage == 4:
         return 0
     rk4_update(y, k, stage, dt, rk)
     x = rk[0]
     return sample_state(par, np.inf, qmap, x[:4], x[4:8], rk[3, :4], work, False)
+
+
+#: RK4's stages (index, column of its time in stage_times), the last state's record, and the
+#: column of the time of the state each stage leaves
+STAGES = ((0, 0), (1, 1), (2, 1), (3, 2))
+LAST = ((4, 0),)
+NEXT_COLUMN = (1, 1, 2, 2)
+
+
+@_jit(writes=("work", "out_q", "out_v", "out_rec", "out_work"))
+def pose_run(model, drive, dt, stop, start, end, work, out_q, out_v, out_rec, out_work):
+    """Steps ``start`` to ``end`` − 1 of a run of :func:`pose_stage` from the state in ``work``
+    (M = out_q.shape[0] recorded states in all), the stage of step n driven by
+    ``drive[3 n + column]``. Records, for every step n, the tree state (``out_q``, ``out_v``),
+    the work of the actuators (J) and (τ, T, V) (``out_rec`` (M, 6)). Returns (n, stage,
+    status): where the first status with a bit of ``stop`` came (n = end: none)."""
+    nv = out_q.shape[1]
+    oq, ov = _offsets(nv)[:2]
+    o = work_size(nv)
+    steps = out_q.shape[0]
+    for n in range(start, end):
+        for j in range(nv):
+            out_q[n, j] = work[oq + j]
+            out_v[n, j] = work[ov + j]
+        out_work[n] = work[o + 8]
+        last = n == steps - 1
+        for k in range(1 if last else 4):
+            stage = 4 if last else k
+            column = 0 if last else (k + 1) // 2  # STAGES
+            status = pose_stage(model, drive, 3 * n + column, stage, dt, work)
+            if stage == 0 or stage == 4:
+                for j in range(6):
+                    out_rec[n, j] = work[o + 45 + j]
+            if status & stop:
+                return n, stage, status
+    return end, 0, 0

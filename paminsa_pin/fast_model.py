@@ -247,7 +247,7 @@ class FastPaminsa(Paminsa):
         self.closure_frames, self.motor_joints = tpl.closure_frames, tpl.motor_joints
         self.constraint_models = [self._point_anchor(a, b) for a, b in self.closure_frames]
         for name in ("q_index", "v_index", "actuated_v", "passive_v", "platform_frame", "row_sets", "source_map",
-                     "tree_map", "mass_pattern"):  # the topology's: joint indices, the closed form's map
+                     "tree_map"):  # the topology's: joint indices, the closed form's map
             setattr(self, name, getattr(tpl, name))
         self._local = threading.local()
         self._lazy_lock = threading.Lock()

@@ -20,7 +20,6 @@ import numpy as np
 import pinocchio as pin
 
 from ._kernel import tree_map
-from ._pose_kernel import mass_pattern
 from .closures import RowSets
 from .description import Description, load_description, parse_sidecar
 from .geometry import BETA_OFF, NOMINAL_POSE
@@ -89,8 +88,6 @@ class PaminsaModel:
     tree_map : numpy.ndarray, shape (nv, 7)
         The source map, the joints' offsets and wrapping and the actuated joints packed for the
         compiled kernel (:func:`paminsa_pin._kernel.tree_map`): how the closed form places the tree.
-    mass_pattern : numpy.ndarray of int, shape (npairs, 2)
-        Where the joint-space mass matrix can be non-zero (:func:`paminsa_pin._pose_kernel.mass_pattern`).
 
     A model pickles by its parameters (the unpickled machine is rebuilt and gives bit-identical
     results); it is safe to share between threads, each using its own workspace.
@@ -124,7 +121,6 @@ class PaminsaModel:
         self.source_map = self._source_map()
         # writable arrays, as the compiled kernels were specialised for
         self.tree_map = tree_map(self.source_map, *self._configuration_map(), self.actuated_v)
-        self.mass_pattern = mass_pattern(self.model)
         self._local = threading.local()
 
     def __reduce__(self):

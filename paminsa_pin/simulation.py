@@ -6,7 +6,9 @@ Two integrators of the same equations of motion:
   gives the whole loop from the pose p, so the state is (p, ṗ) and every stage rebuilds the tree
   state exactly, q(p), v = K ṗ, K = ∂q/∂p (:mod:`paminsa_pin._kernel`): the closures hold by
   construction, with no drift and no redundant rows. The equations are Lagrange's in p,
-  M_p p̈ = J_aᵀ τ_a − h_p with M_p = Kᵀ M K (``pin.crba``) and h_p = Kᵀ rnea(q, v, K̇ ṗ).
+  M_p p̈ = J_aᵀ τ_a − h_p with M_p = Kᵀ M K and h_p = Kᵀ rnea(q, v, K̇ ṗ), both formed in one
+  compiled pass over the tree's bodies (:mod:`paminsa_pin._tree_kernel`, equal to Pinocchio's
+  ``crba`` and ``rnea`` to round-off); a run on precomputed efforts is one compiled loop.
 - ``integrator="kkt"``: the tree state (q, v), each stage solving Pinocchio's constrained
   forward dynamics as an explicit KKT system (``pin.forwardDynamics``) on a fixed, non-redundant
   set of closure rows (``robot.row_sets``): off the loop manifold — where RK4 stages sit,
@@ -34,6 +36,7 @@ import scipy.linalg
 
 from . import _kernel, _pose_kernel, closures
 from ._arrays import as_single
+from ._tree_kernel import pack_tree
 from .dynamics import reduced_mass_matrix
 from .exceptions import PaminsaError
 from .geometry import actuation_rates, check_legs, kernel_parameters, wrap
@@ -86,14 +89,17 @@ class _PoseDynamics:
     """The equations of motion in the pose p (see the module), with one buffer ``work``
     (:func:`paminsa_pin._pose_kernel.stage_size`): ``q``, ``v``, ``a0`` (nv,) the tree state of the
     stage being evaluated (a₀ = K̇ ṗ, the tree acceleration at p̈ = 0), ``y`` the state
-    (p, ṗ, work of the actuators), ``rk`` the RK4 rows, ``rec`` the applied τ and T, ``cmd`` the
-    acceleration command on q_a, ``gains`` those of the tracking loop."""
+    (p, ṗ, work of the actuators), ``rk`` the RK4 rows, ``rec`` the applied τ, T and V, ``cmd``
+    the acceleration command on q_a, ``gains`` those of the tracking loop. A payload's body
+    rides on the platform and its wrench is a generalized force Q_p (:func:`_pose_wrench`)."""
 
-    def __init__(self, robot: PaminsaModel, ws: Workspace):
+    def __init__(self, robot: PaminsaModel, ws: Workspace, payload: Payload | None = None):
         self.robot, self.ws = robot, ws
         self.par = kernel_parameters(robot.params)
-        self.qmap, mpairs = robot.tree_map, robot.mass_pattern
-        self.model = _pose_kernel.pack_model(self.par, self.qmap, mpairs, robot.actuated_v)
+        self.qmap = robot.tree_map
+        wrench = np.zeros(4) if payload is None or payload.wrench is None else _pose_wrench(payload)
+        self.model = _pose_kernel.pack_model(self.par, self.qmap, pack_tree(loaded_model(robot, payload)),
+                                             robot.actuated_v, wrench)
         self.work = np.zeros(_pose_kernel.stage_size(robot.nv))
         views = _kernel.work_views(self.work, robot.nv) | _pose_kernel.stage_views(self.work, robot.nv)
         self.legs, self.grad, self.q, self.v, self.a0 = (views[k] for k in ("legs", "grad", "q", "v", "a"))
@@ -382,7 +388,7 @@ def _pd_command(ref: np.ndarray, gains, q_a, q_a_dot) -> np.ndarray:
 def _pose_run(robot, ws, efforts, table, initial_state, grid, dt, ref, gains, _, payload=None
               ) -> SimulationResult:
     q0, v0 = initial_state
-    dyn = _PoseDynamics(robot, ws)
+    dyn = _PoseDynamics(robot, ws, payload)
     act = robot.actuated_v
     p0 = platform_pose(robot, q0, ws)
     branch = np.abs(wrap(tree_configurations(robot, p0[None])[0] - q0)).max()
@@ -400,50 +406,50 @@ def _pose_run(robot, ws, efforts, table, initial_state, grid, dt, ref, gains, _,
     if ref is not None:
         dyn.gains[:] = gains
     M = grid.shape[0]
-    out_q, out_v, out_tau = np.empty((M, robot.nq)), np.empty((M, robot.nv)), np.empty((M, 4))
-    V, T, work = np.empty(M), np.empty(M), np.empty(M)
-    m, d, world = loaded_model(robot, payload), ws.data, pin.Convention.WORLD
-    wrench = None if payload is None or payload.wrench is None else _pose_wrench(payload)
-    crba, rnea, potential, stage_fn = pin.crba, pin.rnea, pin.computePotentialEnergy, _pose_kernel.pose_stage
-    model, buf, q, v, a0, y, rec = dyn.model, dyn.work, dyn.q, dyn.v, dyn.a0, dyn.y, dyn.rec
-    # the drive table, row 3 n + column for step n's stage: τ_ff, then the reference (tracking mode)
-    if table is not None:
+    out_q, out_v, rec, work = np.empty((M, robot.nq)), np.empty((M, robot.nv)), np.empty((M, 6)), np.empty(M)
+    times = _all_stage_times(grid)  # times[3 n + column] = grid[n, column]
+    if table is not None:  # the drive table, row 3 n + column for step n's stage: τ_ff, then the reference
         drive = table.reshape(-1, 4) if ref is None else np.concatenate([table.reshape(-1, 4), ref], axis=1)
+        for start in range(0, M, _CHUNK):  # back in Python between chunks: a Ctrl-C is raised there
+            end = min(start + _CHUNK, M)
+            n, stage, status = _pose_kernel.pose_run(dyn.model, drive, dt, _STOP, start, end, dyn.work, out_q, out_v,
+                                                     rec, work)
+            if n < end:
+                break
     else:
-        drive = np.zeros((1, 4 if ref is None else 12))  # filled stage by stage
-    times = _all_stage_times(grid).tolist()  # times[3 n + column] = grid[n, column]
+        n, stage, status = _pose_loop(dyn, efforts, ref, times, dt, out_q, out_v, rec, work)
+    if n < M:
+        dyn.check(status, times[3 * n + _pose_kernel.NEXT_COLUMN[stage]])
+        raise AssertionError(f"the pose kernel stopped the run at step {n} for status {status}, which says no error")
+    return _result(robot, grid, out_q, out_v, rec[:, :4], None, rec[:, 4] + rec[:, 5], work)
+
+
+def _pose_loop(dyn, efforts, ref, times, dt, out_q, out_v, rec, work) -> tuple[int, int, int]:
+    """:func:`paminsa_pin._pose_kernel.pose_run` for efforts that depend on the state: the same
+    stages, with ``efforts(t, (q, v))`` called from Python at every stage."""
+    drive = np.zeros((1, 4 if ref is None else 12))  # filled stage by stage
+    q, v, y, last = dyn.q, dyn.v, dyn.y, dyn.rec
+    times, M = times.tolist(), out_q.shape[0]
     for n in range(M):
         out_q[n], out_v[n], work[n] = q, v, y[8]
-        for stage, column in _STAGES if n < M - 1 else _LAST:
+        for stage, column in _pose_kernel.STAGES if n < M - 1 else _pose_kernel.LAST:
             i = 3 * n + column
-            if table is None:
-                t = times[i]
-                drive[0, :4] = _check_efforts(efforts(t, (q.copy(), v.copy())), t)
-                if ref is not None:
-                    drive[0, 4:] = ref[i]
-                i = 0
-            if stage == 0 or stage == 4:  # the recorded state: the WORLD convention also places the bodies
-                Mq = crba(m, d, q, world)
-                V[n] = potential(m, d)
-            else:
-                Mq = crba(m, d, q)
-            h = rnea(m, d, q, v, a0)
-            if wrench is not None:
-                h = h - _wrench_tree_efforts(robot, dyn.grad, wrench)
-            status = stage_fn(model, Mq, h, drive, i, stage, dt, buf)
+            t = times[i]
+            drive[0, :4] = _check_efforts(efforts(t, (q.copy(), v.copy())), t)
+            if ref is not None:
+                drive[0, 4:] = ref[i]
+            status = _pose_kernel.pose_stage(dyn.model, drive, 0, stage, dt, dyn.work)
             if stage == 0 or stage == 4:
-                out_tau[n], T[n] = rec[:4], rec[4]
+                rec[n] = last
             if status & _STOP:
-                dyn.check(status, times[3 * n + _NEXT_COLUMN[stage]])
-    return _result(robot, grid, out_q, out_v, out_tau, None, T + V, work)
+                return n, stage, status
+    return M, 0, 0
 
 
 #: the kernel's status bits that stop a simulation (the working mode is not the integrator's concern)
 _STOP = _kernel.NONFINITE | _kernel.ON_AXIS | _kernel.UNASSEMBLED
-#: RK4's stages (index, column of its time in stage_times) and the column of the next stage's time
-_STAGES = ((0, 0), (1, 1), (2, 1), (3, 2))
-_LAST = ((4, 0),)
-_NEXT_COLUMN = (1, 1, 2, 2)
+#: steps of one compiled call of a run (about 50 ms)
+_CHUNK = 2000
 
 
 def _rk4(rhs, y, grid: np.ndarray, dt: float, record) -> None:
@@ -453,7 +459,7 @@ def _rk4(rhs, y, grid: np.ndarray, dt: float, record) -> None:
     rk[0] = y
     steps = grid.shape[0] - 1
     for n in range(steps + 1):
-        for stage, column in _STAGES if n < steps else _LAST:
+        for stage, column in _pose_kernel.STAGES if n < steps else _pose_kernel.LAST:
             k = rhs(n, stage, column, rk[0])
             if stage in (0, 4):
                 record(n)
@@ -469,15 +475,6 @@ def _pose_wrench(payload: Payload) -> np.ndarray:
     the platform does not tilt)."""
     w = np.asarray(payload.wrench, dtype=float)
     return np.array([w[0], w[1], w[5], w[2]])
-
-
-def _wrench_tree_efforts(robot: PaminsaModel, grad: np.ndarray, wrench_p: np.ndarray) -> np.ndarray:
-    """A tree effort b (nv,) with Kᵀ b = Q_p (the pose force ``wrench_p``, :func:`_pose_wrench`) at
-    the stage whose source gradients are ``grad`` (14, 4): on the actuated joints, J_a⁻ᵀ Q_p
-    (K's actuated rows are J_a), zero elsewhere (N·m, N)."""
-    b = np.zeros(robot.nv)
-    b[robot.actuated_v] = np.linalg.solve(grad[list(_kernel.ACTUATED_SOURCES)].T, wrench_p)
-    return b
 
 
 def _kkt_run(robot, ws, efforts, table, initial_state, grid, dt, ref, gains, baumgarte, payload=None
@@ -535,7 +532,5 @@ def pose_accelerations(robot: PaminsaModel, pose, pose_dot, tau_a) -> np.ndarray
     tau = _check_efforts(tau_a, 0.0)
     dyn = _PoseDynamics(robot, robot.default_workspace())
     dyn.start(np.concatenate([pose, pose_dot, [0.0]]))
-    m, d = robot.model, dyn.ws.data
-    _pose_kernel.pose_stage(dyn.model, pin.crba(m, d, dyn.q), pin.rnea(m, d, dyn.q, dyn.v, dyn.a0), tau[None], 0, 4,
-                            0.0, dyn.work)
+    _pose_kernel.pose_stage(dyn.model, tau[None], 0, 4, 0.0, dyn.work)
     return dyn.rk[2, 4:8].copy()

@@ -109,7 +109,7 @@ def test_fast_model_equals_the_xacro_route(chunk):
             assert ca.joint1_placement == cb.joint1_placement and ca.joint2_placement == cb.joint2_placement
         assert fast.closure_frames == ref.closure_frames and fast.motor_joints == ref.motor_joints
         assert fast.q_index == ref.q_index and np.array_equal(fast.actuated_v, ref.actuated_v)
-        assert np.array_equal(fast.tree_map, ref.tree_map) and np.array_equal(fast.mass_pattern, ref.mass_pattern)
+        assert np.array_equal(fast.tree_map, ref.tree_map)
         assert fast.mobility == ref.mobility == 4
         assert fast.total_mass == pytest.approx(ref.total_mass, rel=1e-15)
         check_results(ref, fast, rng)

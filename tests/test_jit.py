@@ -124,11 +124,11 @@ def test_a_kernel_is_compiled_once_for_writable_and_read_only_inputs():
         import json
         import numpy as np
         import paminsa_pin as pp
-        from paminsa_pin import _kernel, _pose_kernel
+        from paminsa_pin import _kernel, _pose_kernel, _tree_kernel
         from paminsa_pin.geometry import regular_region_poses
         from paminsa_pin.study import boundary
 
-        kernels = {f"{m.__name__}.{n}": f for m in (_kernel, _pose_kernel, boundary)
+        kernels = {f"{m.__name__}.{n}": f for m in (_kernel, _pose_kernel, _tree_kernel, boundary)
                    for n, f in vars(m).items() if hasattr(f, "signatures")}
         robot = pp.Paminsa()
         poses = regular_region_poses(robot.params, 6, seed=5)
@@ -143,11 +143,13 @@ def test_a_kernel_is_compiled_once_for_writable_and_read_only_inputs():
         def run(p, v, a):
             q, qd = robot.state(p[0], v[0])[:2]
             tau = robot.static_torques(p[0])
-            sim = pp.simulate(robot, lambda t, state: tau, (q, qd), 0.004, 0.002)
+            sim = pp.simulate(robot, lambda t, state: tau, (q, qd), 0.004, 0.002)  # a stage at a time
+            ts = np.linspace(0.0, 0.004, 4)
+            looped = pp.simulate(robot, np.tile(tau, (4, 1)), (q, qd), 0.004, 0.002, effort_times=ts)  # one loop
             return [robot.inverse_dynamics(p, v, a), robot.inverse_dynamics(p[0], v[0], a[0]),
                     robot.static_torques(p), robot.static_torques(p[1]), robot.inverse_geometry(p),
                     robot.configuration(p), boundary.regular_nominal_mask(robot.params, p, 1e4).astype(float),
-                    sim.q]
+                    sim.q, looped.q]
 
         slow = []
         def counting(name, original):
@@ -175,7 +177,7 @@ def test_a_kernel_is_compiled_once_for_writable_and_read_only_inputs():
     assert {n for n, c in counts.items() if c == 1} >= {
         "paminsa_pin._kernel.tree_states", "paminsa_pin._kernel.sample_state", "paminsa_pin._kernel.project",
         "paminsa_pin._kernel.configurations", "paminsa_pin._kernel.closed_forms", "paminsa_pin._pose_kernel.pose_stage",
-        "paminsa_pin.study.boundary._inside_batch"}
+        "paminsa_pin._pose_kernel.pose_run", "paminsa_pin.study.boundary._inside_batch"}
     assert out["slow"] == [] and out["same"]
 
 
@@ -222,3 +224,56 @@ def test_a_constant_argument_does_not_specialise_the_function_it_is_given_to():
     assert outer(2.0) == 6.0 + 2.0 + 2.0
     assert [str(t) for t in inner.signatures[0]] == ["float64", "bool", "int64"]
     assert len(inner.signatures) == 1
+
+
+STALE_PROBE = textwrap.dedent("""
+    import numpy as np, pinocchio as pin
+    from paminsa_pin import _kernel, _pose_kernel, _tree_kernel
+    m = pin.Model()
+    j = m.addJoint(0, pin.JointModelPZ(), pin.SE3.Identity(), "z")
+    m.appendBodyToJoint(j, pin.Inertia(2.0, np.array([0.1, 0.0, 0.3]), 0.01 * np.eye(3)), pin.SE3.Identity())
+    qmap = np.zeros((1, 7))
+    qmap[:, [0, 2]] = -1  # the joint has no source: K = 0
+    work, scratch = np.zeros(_kernel.work_size(1)), np.zeros(_tree_kernel.scratch_size(2))
+    z = np.zeros(9)
+    _, V = _pose_kernel._pose_dynamics(qmap, _tree_kernel.pack_tree(m), z[:4], work, scratch, z[:4], z[:4], z, z.copy())
+    print(V, _pose_kernel._pose_dynamics.stats.cache_hits.most_common(1))
+""")
+
+
+def test_an_edit_of_a_callees_module_recompiles_its_callers(tmp_path):
+    """numba keys a cached function on its own file, but its machine code holds its callees from
+    other modules: in a copy of the package, the pose dynamics (``_pose_kernel``) must run the
+    edited ``_tree_kernel`` after that module alone changed, not its stale cached code."""
+    import shutil
+
+    pkg = tmp_path / "pkg"
+    shutil.copytree(ROOT / "paminsa_pin", pkg / "paminsa_pin", ignore=shutil.ignore_patterns("__pycache__"))
+    env = {**os.environ, "PYTHONPATH": str(pkg), "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+
+    def run() -> tuple[float, str]:
+        out = subprocess.run([sys.executable, "-c", STALE_PROBE], env=env, cwd=tmp_path, capture_output=True,
+                             text=True, timeout=600)
+        assert out.returncode == 0, out.stderr
+        value, hits = out.stdout.split(" ", 1)
+        return float(value), hits.strip()
+
+    first, hits = run()
+    assert first == pytest.approx(2.0 * 9.81 * 0.3, rel=1e-15) and hits == "[]"  # −m g · c, compiled afresh
+    again, hits = run()
+    assert again == first and hits != "[]"  # from the cache
+    callee = pkg / "paminsa_pin" / "_tree_kernel.py"
+    text = callee.read_text()
+    assert text.endswith("    return V\n")
+    callee.write_text(text[: -len("    return V\n")] + "    return V + 1.0\n")
+    edited, _ = run()
+    assert edited == first + 1.0
+
+
+def test_the_cache_key_covers_every_module_with_compiled_functions():
+    package = ROOT / "paminsa_pin"
+    compiled = {p.relative_to(package).as_posix() for p in package.rglob("*.py")
+                if any(line.startswith("@_jit") for line in p.read_text().splitlines())}
+    assert compiled and compiled | {"_jit.py"} == set(_jit.KERNEL_MODULES)
+    stamp = _kernel.closed_forms._cache._cache_file._source_stamp
+    assert stamp[1] == _jit.sources_digest() and len(stamp[1]) == 64

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import numba
 import numpy as np
-import pinocchio as pin
 import pytest
 from conftest import random_rates, regular_pose, wide_pose
 from hypothesis import given, settings
@@ -130,16 +129,6 @@ def test_actuation_map_spans_the_closures_null_space(robot, random_poses):
     assert np.array_equal(s.E[:, robot.actuated_v], np.broadcast_to(np.eye(4), (100, 4, 4)))
     ws = robot.workspace()
     assert max(np.abs(pp.closures.closure_jacobian(robot, q, ws) @ E).max() for q, E in zip(s.q, s.E)) <= 1e-12
-
-
-def test_mass_pattern_holds_every_nonzero_of_the_mass_matrix(robot, random_poses):
-    pairs = robot.mass_pattern
-    mask = np.zeros((robot.nv, robot.nv), dtype=bool)
-    mask[pairs[:, 0], pairs[:, 1]] = mask[pairs[:, 1], pairs[:, 0]] = True
-    d = robot.model.createData()
-    for q in robot.configuration(random_poses[:50]):
-        M = pin.crba(robot.model, d, q)
-        assert not np.any(M[~mask])
 
 
 def test_tree_map_takes_two_sources_per_joint(robot):

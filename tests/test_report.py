@@ -386,8 +386,13 @@ def test_ctrl_c_at_each_step_of_the_atomic_write(tmp_path, monkeypatch, instant)
         _ctrl_c_after(monkeypatch, os, "unlink")  # inside shutil.rmtree, after its first file
     else:
         _ctrl_c_after(monkeypatch, Path, "rename", lambda path, target: path == out)
-    with pytest.raises(KeyboardInterrupt):
-        report_module.run_report(out=out, progress=False, engines=())
+    # Ctrl-C as a command meets it (an earlier test's import of dask_jobqueue.runner replaces it)
+    handler = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            report_module.run_report(out=out, progress=False, engines=())
+    finally:
+        signal.signal(signal.SIGINT, handler)
     assert [p.name for p in tmp_path.iterdir()] == ["rep"]
     after = {p.name: p.read_text() for p in out.iterdir()}
     assert after == ({"report.json": '{"new": true}', "report.md": "# new"} if instant == "old report moved aside"

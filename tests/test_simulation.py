@@ -166,3 +166,21 @@ def test_pose_integrator_refusals(robot, traj, start):
                                                 r"pose outside the workspace: leg \d cannot assemble") as info:
         pp.simulate(robot, lambda t, s: np.zeros(4), start, 1.0, DT)
     assert info.value.leg in (1, 2, 3)
+
+
+def test_a_run_in_chunks_is_the_run_in_one_call(robot, start, exact, pose_run, monkeypatch):
+    """The compiled loop runs a long run in chunks of steps (Python sees a Ctrl-C between them):
+    chunks of 7 steps give the one call's run bit for bit, and a fall out of the workspace
+    inside a later chunk is said at the same time as in one call."""
+    monkeypatch.setattr(simulation, "_CHUNK", 7)
+    chunked = pp.simulate(robot, exact, start, DURATION, DT)
+    for name in ("q", "v", "tau", "energy", "work"):
+        assert np.array_equal(getattr(chunked, name), getattr(pose_run, name)), name
+    falling = np.zeros((3, 4))
+    said = []
+    for chunk in (7, 10_000):
+        monkeypatch.setattr(simulation, "_CHUNK", chunk)
+        with pytest.raises(pp.WorkspaceError) as info:
+            pp.simulate(robot, falling, start, 1.0, DT, effort_times=[0.0, 0.5, 1.0])
+        said.append(str(info.value))
+    assert said[0] == said[1] and "at t = 0.24" in said[0]
