@@ -1,9 +1,10 @@
-"""The pose dynamics of the simulator, compiled (numba): M_p p̈ = J_aᵀ τ − h_p and one RK4 stage.
+"""The pose dynamics of the simulator, compiled (numba): M_p p̈ = J_aᵀ τ − h_p, one RK4 stage, a run.
 
-The state is (p, ṗ, work of the actuators); one :func:`pose_stage` call takes Pinocchio's mass
-matrix and rnea(q, v, K̇ ṗ) at a stage's tree state, forms M_p = Kᵀ M K and h_p = Kᵀ h with
-K = ∂q/∂p from the closed forms (:mod:`paminsa_pin._kernel`), solves for p̈ (4×4 Cholesky),
-advances the RK4 bookkeeping and rebuilds the next stage's tree state exactly, in one call.
+The state is (p, ṗ, work of the actuators); one :func:`pose_stage` call forms K = ∂q/∂p from
+the closed forms (:mod:`paminsa_pin._kernel`) at a stage's tree state, M_p = Kᵀ M K and
+h_p = Kᵀ rnea(q, v, K̇ ṗ) by one pass over the tree's bodies (:mod:`paminsa_pin._tree_kernel`),
+solves for p̈ (4×4 Cholesky), advances the RK4 bookkeeping and rebuilds the next stage's tree
+state exactly. :func:`pose_run` makes the stages of a run's steps on a drive table.
 """
 
 from __future__ import annotations

@@ -13,6 +13,7 @@ This module imports no algorithm: the algorithms (``kinematics``, ``statics``, `
 
 from __future__ import annotations
 
+import functools
 import threading
 from dataclasses import dataclass
 
@@ -20,6 +21,7 @@ import numpy as np
 import pinocchio as pin
 
 from ._kernel import tree_map
+from ._tree_kernel import pack_tree
 from .closures import RowSets
 from .description import Description, load_description, parse_sidecar
 from .geometry import BETA_OFF, NOMINAL_POSE
@@ -198,6 +200,14 @@ class PaminsaModel:
     def n_closure_rows(self) -> int:
         """Rows of the stacked closure Jacobian (33)."""
         return sum(cm.residualSize() for cm in self.constraint_models)
+
+    @functools.cached_property
+    def tree(self) -> np.ndarray:
+        """The tree's joints and bodies packed for the simulator's compiled dynamics
+        (:func:`paminsa_pin._tree_kernel.pack_tree`, read-only; m, kg, kg·m², m/s²)."""
+        tree = pack_tree(self.model)
+        tree.flags.writeable = False
+        return tree
 
     @property
     def total_mass(self) -> float:

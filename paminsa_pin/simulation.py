@@ -98,8 +98,8 @@ class _PoseDynamics:
         self.par = kernel_parameters(robot.params)
         self.qmap = robot.tree_map
         wrench = np.zeros(4) if payload is None or payload.wrench is None else _pose_wrench(payload)
-        self.model = _pose_kernel.pack_model(self.par, self.qmap, pack_tree(loaded_model(robot, payload)),
-                                             robot.actuated_v, wrench)
+        tree = robot.tree if payload is None else pack_tree(loaded_model(robot, payload))
+        self.model = _pose_kernel.pack_model(self.par, self.qmap, tree, robot.actuated_v, wrench)
         self.work = np.zeros(_pose_kernel.stage_size(robot.nv))
         views = _kernel.work_views(self.work, robot.nv) | _pose_kernel.stage_views(self.work, robot.nv)
         self.legs, self.grad, self.q, self.v, self.a0 = (views[k] for k in ("legs", "grad", "q", "v", "a"))

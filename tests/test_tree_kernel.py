@@ -62,6 +62,8 @@ def test_equals_pinocchio_with_a_payload_and_on_another_design(robot, params):
     rng = np.random.default_rng(8)
     payload = Payload(mass=1.5, offset=(0.02, -0.01, 0.03), inertia=(0.01, 0.02, 0.025))
     other = fast_robot(params.replace(counterweights=(None, None, None)))
+    for machine in (robot, other):  # what the simulator uses: the machine's own tree, read-only
+        assert np.array_equal(machine.tree, _tree_kernel.pack_tree(machine.model)) and not machine.tree.flags.writeable
     for model in (loaded_model(robot, payload), other.model):
         for _ in range(50):
             q, K = rng.uniform(-3, 3, model.nv), rng.normal(size=(model.nv, 4))
