@@ -15,6 +15,7 @@ import gc
 import signal
 import sys
 import traceback
+from collections.abc import Callable
 
 #: exit status of an interrupted command (128 + SIGINT)
 INTERRUPTED = 130
@@ -85,16 +86,17 @@ def interrupts_not_lost():
 
 
 @contextlib.contextmanager
-def deferred_interrupts():
+def deferred_interrupts(on_interrupt: Callable[[], object] | None = None):
     """Hold a Ctrl-C that lands in the block until the block has ended, then raise it.
 
     For work that must not stop halfway: numba's compilation, and the load of its cached machine
     code, hand native objects to LLVM in Python code (llvmlite's ``ExecutionEngine.add_module``
     marks a module as the engine's one statement after giving it; a module not marked is freed by
-    its own finaliser as well). Only the main thread receives KeyboardInterrupt, so only there,
-    and only while SIGINT's handler is a Python function (Python's own, or the caller's), is it
-    replaced for the block: the signal is kept and the previous handler called with it at the
-    end. Blocks nest."""
+    its own finaliser as well); a native solver that can be asked to stop at its next step
+    (``on_interrupt``, called from the handler at each Ctrl-C). Only the main thread receives
+    KeyboardInterrupt, so only there, and only while SIGINT's handler is a Python function
+    (Python's own, or the caller's), is it replaced for the block: the signal is kept and the
+    previous handler called with it at the end. Blocks nest."""
     import threading
 
     previous = signal.getsignal(signal.SIGINT)
@@ -102,7 +104,13 @@ def deferred_interrupts():
         yield
         return
     held: list = []
-    signal.signal(signal.SIGINT, lambda signum, frame: held.append((signum, frame)))
+
+    def hold(signum, frame) -> None:
+        held.append((signum, frame))
+        if on_interrupt is not None:
+            on_interrupt()
+
+    signal.signal(signal.SIGINT, hold)
     try:
         yield
     finally:

@@ -42,6 +42,7 @@ import numpy as np
 import pinocchio as pin
 
 from . import closures as _closures
+from ._interrupts import deferred_interrupts
 from ._optional import require
 from .dynamics import inverse_dynamics as _pinocchio_inverse_dynamics
 from .exceptions import ConvergenceError
@@ -452,29 +453,14 @@ def _stopped_by_ctrl_c(mbs):
 
     Python raises the interrupt in whatever Python code runs next, here one of the load user
     functions EXUDYN calls from C++; EXUDYN takes that for a failed user function, so the
-    interrupt became a ConvergenceError or was lost. In the main thread, while the handler is
-    Python's own, SIGINT instead sets EXUDYN's stop flag (its solver checks it every step)."""
-    import signal
-    import threading
-
-    if threading.current_thread() is not threading.main_thread() \
-            or signal.getsignal(signal.SIGINT) is not signal.default_int_handler:
-        yield
-        return
-    interrupted = []
-
-    def stop(signum, frame) -> None:
-        interrupted.append(signum)
-        mbs.SetRenderEngineStopFlag(True)
-
-    signal.signal(signal.SIGINT, stop)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, signal.default_int_handler)
-        mbs.SetRenderEngineStopFlag(False)
-    if interrupted:
-        raise KeyboardInterrupt
+    interrupt became a ConvergenceError or was lost. So the interrupt is held for the solve
+    (:func:`~paminsa_pin._interrupts.deferred_interrupts`) and sets EXUDYN's stop flag, which
+    its solver checks every step."""
+    with deferred_interrupts(on_interrupt=lambda: mbs.SetRenderEngineStopFlag(True)):
+        try:
+            yield
+        finally:
+            mbs.SetRenderEngineStopFlag(False)
 
 
 def _solve(exu, machine: ExudynMachine, settings: SolverSettings, duration: float) -> float:
