@@ -5,13 +5,17 @@
 * ``random_poses`` / :func:`regular_poses`: ≥ 500 random poses of the regular test region
   (docs/index.md#regular-test-region: |x|, |y| ≤ 0.15 m, |θ| ≤ 60°, z ∈ [−0.7, −0.2] m), fixed
   seed, without the few poses within 5 cm of an actuator axis or with cond(J_a[:3, :3]) > 1e3;
-* hypothesis strategies :func:`poses_in` (any box), :data:`regular_pose` and :data:`wide_pose`.
+* hypothesis strategies :func:`poses_in` (any box), :data:`regular_pose` and :data:`wide_pose`;
+* Dask: :func:`child_pids` (this process's children) and :func:`kill_a_busy_worker`.
 """
 
 from __future__ import annotations
 
 import os
 import shutil
+import signal
+import threading
+import time
 
 import numpy as np
 import pytest
@@ -128,3 +132,34 @@ def poses_in(box=REGULAR_BOX) -> st.SearchStrategy:
 regular_pose = poses_in(REGULAR_BOX)
 wide_pose = poses_in(WIDE_BOX)
 pose_rates = st.tuples(*(st.floats(-1.0, 1.0) for _ in range(4))).map(lambda t: np.array(t, dtype=float))
+
+
+# ---------------------------------------------------------------------- Dask workers
+def child_pids() -> set[int]:
+    """Child processes of this one, but multiprocessing's resource tracker (it lives as long as we do)."""
+    import psutil
+
+    return {p.pid for p in psutil.Process().children(recursive=True)
+            if "resource_tracker" not in " ".join(p.cmdline())}
+
+
+def kill_a_busy_worker(client, work, *, busy=lambda: True, wait_s: float = 60.0):
+    """Run ``work()`` in a thread and SIGKILL one of ``client``'s workers as soon as it has a task
+    in flight (and ``busy()`` holds); return what ``work`` returned. Asserts that the worker was
+    busy when killed, that the work ended, and that the nanny replaced it with a new process."""
+    workers = client.run(os.getpid)  # address -> pid
+    victim, pid = next(iter(workers.items()))
+    result: dict = {}
+    thread = threading.Thread(target=lambda: result.update(r=work()))
+    thread.start()
+    deadline = time.monotonic() + wait_s
+    while not (busy() and client.processing().get(victim)) and time.monotonic() < deadline and thread.is_alive():
+        time.sleep(0.005)
+    in_flight = client.processing().get(victim)
+    os.kill(pid, signal.SIGKILL)
+    thread.join(timeout=300)
+    assert in_flight, "the worker had no design in flight when it was killed"
+    assert not thread.is_alive()
+    client.wait_for_workers(len(workers), timeout=60)
+    assert pid not in client.run(os.getpid).values()
+    return result["r"]

@@ -16,7 +16,6 @@ import os
 import signal
 import subprocess
 import sys
-import threading
 import time
 import warnings
 from pathlib import Path
@@ -25,6 +24,7 @@ import numpy as np
 import pandas as pd
 import psutil
 import pytest
+from conftest import child_pids, kill_a_busy_worker
 from distributed.diagnostics.plugin import SchedulerPlugin
 
 from paminsa_pin import study
@@ -34,7 +34,7 @@ from paminsa_pin.study.summary import pareto_front
 
 ROOT = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent
-ENV = {**os.environ, "PYTHONPATH": str(ROOT)}
+ENV = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), str(ROOT / "tests")])}  # the tests import conftest
 POSES = study.PoseSample(20, 1)
 SPACE = study.DesignSpace(ranges={"k": (2.2, 4.0), "l_B4": (0.55, 0.70)},
                           choices={"balance": ["none", "joint7", "B3:0.05"]})
@@ -48,11 +48,6 @@ def same(a: pd.DataFrame, b: pd.DataFrame) -> None:
     """Bit for bit equal, but for evaluation_s (wall time)."""
     pd.testing.assert_frame_equal(a.drop(columns="evaluation_s").reset_index(drop=True),
                                   b.drop(columns="evaluation_s").reset_index(drop=True), check_exact=True)
-
-
-def _children() -> set[int]:
-    return {p.pid for p in psutil.Process().children(recursive=True)
-            if "resource_tracker" not in " ".join(p.cmdline())}
 
 
 @pytest.fixture(scope="module")
@@ -97,15 +92,15 @@ def test_front_designs_re_evaluated_on_a_finer_pose_sample(serial):
 
 # ---------------------------------------------------------------------------- schedulers, determinism
 def test_embedded_cluster_gives_the_same_front_bit_for_bit(serial):
-    before = _children()
+    before = child_pids()
     result = study.optimize(SPACE, OBJECTIVES, constraints=CONSTRAINTS, scheduler=None, workers=1, **ARGS)
     same(result.front, serial.front)
     same(result.table, serial.table)
     np.testing.assert_array_equal(result.hypervolume, serial.hypervolume)
     deadline = time.monotonic() + 10
-    while _children() - before and time.monotonic() < deadline:
+    while child_pids() - before and time.monotonic() < deadline:
         time.sleep(0.2)
-    assert not _children() - before
+    assert not child_pids() - before
 
 
 class DoneTasks(SchedulerPlugin):
@@ -128,24 +123,11 @@ def test_two_workers_one_killed_mid_generation_same_front(serial):
         client.wait_for_workers(2, timeout=60)
         plugin = DoneTasks()
         client.cluster.scheduler.add_plugin(plugin)
-        victim, pid = next(iter(client.run(os.getpid).items()))
-        result: dict = {}
-        thread = threading.Thread(target=lambda: result.update(r=study.optimize(
-            SPACE, OBJECTIVES, constraints=CONSTRAINTS, scheduler=client, **ARGS)))
-        thread.start()
-        deadline = time.monotonic() + 120
-        while not (plugin.done > ARGS["population"] and client.processing().get(victim)) \
-                and time.monotonic() < deadline and thread.is_alive():
-            time.sleep(0.005)
-        in_flight = client.processing().get(victim)
-        os.kill(pid, signal.SIGKILL)
-        thread.join(timeout=300)
-        assert in_flight, "the worker had no design in flight when it was killed"
-        assert not thread.is_alive()
-        client.wait_for_workers(2, timeout=60)
-        assert pid not in client.run(os.getpid).values()
-    same(result["r"].front, serial.front)
-    same(result["r"].table, serial.table)
+        result = kill_a_busy_worker(client, lambda: study.optimize(SPACE, OBJECTIVES, constraints=CONSTRAINTS,
+                                                                    scheduler=client, **ARGS),
+                                    busy=lambda: plugin.done > ARGS["population"], wait_s=120)
+    same(result.front, serial.front)
+    same(result.table, serial.table)
 
 
 def test_sigkill_and_resume_equal_an_uninterrupted_run(serial, tmp_path, monkeypatch):

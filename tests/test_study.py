@@ -14,7 +14,6 @@ import os
 import signal
 import subprocess
 import sys
-import threading
 import time
 from pathlib import Path
 
@@ -22,6 +21,7 @@ import numpy as np
 import pandas as pd
 import psutil
 import pytest
+from conftest import child_pids, kill_a_busy_worker
 from distributed.diagnostics.plugin import SchedulerPlugin
 
 import paminsa_pin as pp
@@ -93,12 +93,6 @@ def client():
                      if conn.status == psutil.CONN_LISTEN}
         assert listening == {"127.0.0.1"}
         yield c
-
-
-def _children() -> set[int]:
-    """Child processes of this one, but multiprocessing's resource tracker (it lives as long as we do)."""
-    return {p.pid for p in psutil.Process().children(recursive=True)
-            if "resource_tracker" not in " ".join(p.cmdline())}
 
 
 # ---------------------------------------------------------------------------- sampling
@@ -289,15 +283,15 @@ def test_invalid_and_unassemblable_rows(serial):
 
 # ---------------------------------------------------------------------------- schedulers
 def test_embedded_cluster_equals_serial_bit_for_bit(designs, serial):
-    before = _children()
+    before = child_pids()
     table = study.run(designs, scheduler=None, workers=2, poses=POSES, progress=False)
     same(table, serial)
     assert list(table["design_id"]) == list(serial["design_id"])  # input order
     assert table.attrs["evaluated"] == 8
     deadline = time.monotonic() + 10
-    while _children() - before and time.monotonic() < deadline:  # the cluster is shut down afterwards
+    while child_pids() - before and time.monotonic() < deadline:  # the cluster is shut down afterwards
         time.sleep(0.2)
-    assert not _children() - before
+    assert not child_pids() - before
 
 
 def _worker_settings(dask_worker=None):
@@ -373,26 +367,11 @@ class PeakProcessing(SchedulerPlugin):
 def test_killed_worker_every_row_once(client, designs, serial):
     peak = PeakProcessing()
     client.cluster.scheduler.add_plugin(peak)  # the LocalCluster's scheduler runs in this process
-    pids = client.run(os.getpid)  # worker address -> pid
-    victim, pid = next(iter(pids.items()))
-    result: dict = {}
-    thread = threading.Thread(target=lambda: result.update(table=study.run(
-        designs, scheduler=client, poses=POSES, progress=False, chunk_size=1, max_in_flight=4)))
-    thread.start()
-    deadline = time.monotonic() + 60
-    while not client.processing().get(victim) and time.monotonic() < deadline:
-        time.sleep(0.01)
-    in_flight = client.processing().get(victim)
-    os.kill(pid, signal.SIGKILL)
-    thread.join(timeout=120)
-    assert in_flight, "the worker had no design in flight when it was killed"
-    assert not thread.is_alive()
-    table = result["table"]
+    table = kill_a_busy_worker(client, lambda: study.run(designs, scheduler=client, poses=POSES, progress=False,
+                                                         chunk_size=1, max_in_flight=4))
     assert table["design_id"].is_unique and len(table) == len(designs)
     same(table, serial)
-    client.wait_for_workers(2, timeout=60)
-    assert pid not in client.run(os.getpid).values()  # the nanny restarted a fresh process ...
-    _check_embedded(client.run(_worker_settings))  # ... with the embedded settings
+    _check_embedded(client.run(_worker_settings))  # the nanny's new process has the embedded settings
     assert 2 <= peak.peak <= 4  # 8 tasks of one design, at most max_in_flight = 4 submitted at once
 
 
