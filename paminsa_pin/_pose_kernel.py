@@ -190,8 +190,9 @@ def _unpack(model):
     return model[6:6 + NPAR], qmap, tree, model[2:6], model[o:o + 4]
 
 
-#: pose_stage's tail: y, RK4's rows (4, 9), the record (τ, T, V), the command, the gains
-_STATE = 9 + 4 * 9 + 6 + 4 + 2
+#: pose_stage's tail after the one-sample buffer: where y (9), RK4's rows (4, 9), the record
+#: (τ, T, V), the command (4) and the gains (2) start, and its length
+_Y, _RK, _REC, _CMD, _GAINS, _STATE = 0, 9, 45, 51, 55, 57
 
 
 def stage_size(nv: int) -> int:
@@ -206,8 +207,8 @@ def stage_views(work: np.ndarray, nv: int) -> dict[str, np.ndarray]:
     the last record (N·m and N, J, J), cmd (4,) the acceleration command on q_a, gains (2,)
     (k_p s⁻², k_d s⁻¹) of the tracking loop."""
     o = work_size(nv)
-    return {"y": work[o:o + 9], "rk": work[o + 9:o + 45].reshape(4, 9), "rec": work[o + 45:o + 51],
-            "cmd": work[o + 51:o + 55], "gains": work[o + 55:o + 57]}
+    return {"y": work[o + _Y:o + _RK], "rk": work[o + _RK:o + _REC].reshape(4, 9), "rec": work[o + _REC:o + _CMD],
+            "cmd": work[o + _CMD:o + _GAINS], "gains": work[o + _GAINS:o + _STATE]}
 
 
 @_jit(writes=("work",))
@@ -226,12 +227,12 @@ def pose_stage(model, drive, i, stage, dt, work):
     par, qmap, tree, act, wrench = _unpack(model)
     nv = qmap.shape[0]
     o = work_size(nv)
-    y, rk = work[o:o + 9], work[o + 9:o + 45].reshape((4, 9))
-    rec, cmd = work[o + 45:o + 51], work[o + 51:o + 55]
+    y, rk = work[o + _Y:o + _RK], work[o + _RK:o + _REC].reshape((4, 9))
+    rec, cmd = work[o + _REC:o + _CMD], work[o + _CMD:o + _GAINS]
     offsets = _offsets(nv)
     row = drive[i]
     if row.shape[0] == 12:  # the tracking loop's command, e = q_a,ref − q_a
-        kp, kd = work[o + 55], work[o + 56]
+        kp, kd = work[o + _GAINS], work[o + _GAINS + 1]
         oq, ov = offsets[0], offsets[1]
         for j in range(4):
             a = int(act[j])
@@ -272,15 +273,14 @@ def pose_run(model, drive, dt, stop, start, end, work, out_q, out_v, out_rec, ou
         for j in range(nv):
             out_q[n, j] = work[oq + j]
             out_v[n, j] = work[ov + j]
-        out_work[n] = work[o + 8]
+        out_work[n] = work[o + _Y + 8]
         last = n == steps - 1
-        for k in range(1 if last else 4):
-            stage = 4 if last else k
-            column = 0 if last else (k + 1) // 2  # STAGES
+        for k in range(len(LAST) if last else len(STAGES)):
+            stage, column = LAST[k] if last else STAGES[k]
             status = pose_stage(model, drive, 3 * n + column, stage, dt, work)
             if stage == 0 or stage == 4:
-                for j in range(6):
-                    out_rec[n, j] = work[o + 45 + j]
+                for j in range(_CMD - _REC):
+                    out_rec[n, j] = work[o + _REC + j]
             if status & stop:
                 return n, stage, status
     return end, 0, 0

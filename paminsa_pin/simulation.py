@@ -407,7 +407,6 @@ def _pose_run(robot, ws, efforts, table, initial_state, grid, dt, ref, gains, _,
         dyn.gains[:] = gains
     M = grid.shape[0]
     out_q, out_v, rec, work = np.empty((M, robot.nq)), np.empty((M, robot.nv)), np.empty((M, 6)), np.empty(M)
-    times = _all_stage_times(grid)  # times[3 n + column] = grid[n, column]
     if table is not None:  # the drive table, row 3 n + column for step n's stage: τ_ff, then the reference
         drive = table.reshape(-1, 4) if ref is None else np.concatenate([table.reshape(-1, 4), ref], axis=1)
         for start in range(0, M, _CHUNK):  # back in Python between chunks: a Ctrl-C is raised there
@@ -417,19 +416,19 @@ def _pose_run(robot, ws, efforts, table, initial_state, grid, dt, ref, gains, _,
             if n < end:
                 break
     else:
-        n, stage, status = _pose_loop(dyn, efforts, ref, times, dt, out_q, out_v, rec, work)
+        n, stage, status = _pose_loop(dyn, efforts, ref, grid, dt, out_q, out_v, rec, work)
     if n < M:
-        dyn.check(status, times[3 * n + _pose_kernel.NEXT_COLUMN[stage]])
+        dyn.check(status, grid[n, _pose_kernel.NEXT_COLUMN[stage]])
         raise AssertionError(f"the pose kernel stopped the run at step {n} for status {status}, which says no error")
     return _result(robot, grid, out_q, out_v, rec[:, :4], None, rec[:, 4] + rec[:, 5], work)
 
 
-def _pose_loop(dyn, efforts, ref, times, dt, out_q, out_v, rec, work) -> tuple[int, int, int]:
+def _pose_loop(dyn, efforts, ref, grid, dt, out_q, out_v, rec, work) -> tuple[int, int, int]:
     """:func:`paminsa_pin._pose_kernel.pose_run` for efforts that depend on the state: the same
     stages, with ``efforts(t, (q, v))`` called from Python at every stage."""
     drive = np.zeros((1, 4 if ref is None else 12))  # filled stage by stage
     q, v, y, last = dyn.q, dyn.v, dyn.y, dyn.rec
-    times, M = times.tolist(), out_q.shape[0]
+    times, M = _all_stage_times(grid).tolist(), out_q.shape[0]  # times[3 n + column] = grid[n, column]
     for n in range(M):
         out_q[n], out_v[n], work[n] = q, v, y[8]
         for stage, column in _pose_kernel.STAGES if n < M - 1 else _pose_kernel.LAST:
